@@ -1,0 +1,252 @@
+//! Training configuration and the Table I variants as presets.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, config_err};
+use crate::group::SensorGroup;
+
+/// Which input-force (sensor) DoFs enter the model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Features {
+    /// Every sensor DoF as is.
+    #[default]
+    All,
+    /// Sensors chosen by MIFS (see [`crate::mi`]); the others are dropped.
+    Mifs,
+    /// Sensors replaced by the max over each of [`BipConfig::groups`]; ungrouped sensors dropped.
+    Group,
+}
+
+/// MIFS parameters (used when `features = "mifs"`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MifsConfig {
+    /// Stop when the best MIFS gain is below this (nats). Paper: 0.07.
+    pub threshold: f64,
+    /// Redundancy weight β of Battiti's criterion I(f;C) − β Σ I(f;s).
+    pub beta: f64,
+    /// Equal-frequency bins per variable; `None` = ⌈E^{1/3}⌉ clamped to [2, 64].
+    pub bins: Option<usize>,
+    /// Apply the Miller–Madow bias correction to the plug-in MI.
+    pub bias_correction: bool,
+    /// Upper bound on the number of selected sensors (`None` = no bound).
+    pub max_selected: Option<usize>,
+}
+
+impl Default for MifsConfig {
+    fn default() -> Self {
+        MifsConfig {
+            threshold: 0.07,
+            beta: 0.5,
+            bins: None,
+            bias_correction: true,
+            max_selected: None,
+        }
+    }
+}
+
+/// OLS basis selection for force DoFs (see [`crate::ols`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OlsConfig {
+    /// Number of candidate centres, evenly spaced over [0, `basis_max_centre`].
+    pub candidates: usize,
+    /// Variance σ² (phase²) of the candidate (and chosen) Gaussians.
+    pub variance: f64,
+    /// Stop when the unexplained energy fraction 1 − Σ err is below this (Chen's ρ).
+    pub tolerance: f64,
+    /// Upper bound on the number of chosen centres.
+    pub max_count: usize,
+    /// Common phase samples each demo is resampled to for the shared selection.
+    pub phase_samples: usize,
+}
+
+impl Default for OlsConfig {
+    fn default() -> Self {
+        OlsConfig {
+            candidates: 41,
+            variance: 0.01,
+            tolerance: 0.01,
+            max_count: 6,
+            phase_samples: 101,
+        }
+    }
+}
+
+/// Everything `fit` needs. Units: phase is dimensionless in [0, 1]; phase velocity is phase
+/// per sample; R and its floor are in the DoF's own squared units.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BipConfig {
+    /// Uniform basis: functions per DoF.
+    pub basis_count: usize,
+    /// Uniform basis: variance σ² (phase²).
+    pub basis_variance: f64,
+    /// Centres span [0, this] (intprim: 1.01).
+    pub basis_max_centre: f64,
+    /// Per-sample ridge λ/T of the weight fit (ΨᵀΨ + λI) w = Ψᵀy.
+    pub ridge: f64,
+    /// Sensor feature mode.
+    pub features: Features,
+    /// Sensor groups (names of input-force DoFs), used when `features = "group"`.
+    pub groups: Vec<SensorGroup>,
+    /// MIFS parameters.
+    pub mifs: MifsConfig,
+    /// OLS basis for force DoFs; `None` = uniform basis everywhere.
+    pub ols: Option<OlsConfig>,
+    /// Spectral density q of the piecewise white noise on (phase, phase velocity), per sample:
+    /// Q = q·[[1/4, 1/2], [1/2, 1]].
+    pub process_noise: f64,
+    /// Added to each DoF's training reconstruction MSE to give R (DoF units²).
+    pub r_floor: f64,
+    /// Ensemble size cap; with fewer than the demos a seeded subset is used. `None` = all.
+    pub ensemble_size: Option<usize>,
+    /// Master seed (ensemble subset, filter perturbations).
+    pub seed: u64,
+}
+
+impl Default for BipConfig {
+    fn default() -> Self {
+        BipConfig {
+            basis_count: 8,
+            basis_variance: 0.05,
+            basis_max_centre: 1.01,
+            ridge: 1e-4,
+            features: Features::All,
+            groups: Vec::new(),
+            mifs: MifsConfig::default(),
+            ols: None,
+            process_noise: 1e-8,
+            r_floor: 1e-4,
+            ensemble_size: None,
+            seed: 0,
+        }
+    }
+}
+
+fn positive(field: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(config_err(field, format!("must be finite and > 0, got {v}")))
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(config_err(field, format!("must be finite and >= 0, got {v}")))
+    }
+}
+
+impl BipConfig {
+    /// Checks every field; the error names the first offending one.
+    pub fn validate(&self) -> Result<()> {
+        if self.basis_count == 0 {
+            return Err(config_err("basis_count", "must be at least 1"));
+        }
+        positive("basis_variance", self.basis_variance)?;
+        positive("basis_max_centre", self.basis_max_centre)?;
+        non_negative("ridge", self.ridge)?;
+        non_negative("process_noise", self.process_noise)?;
+        positive("r_floor", self.r_floor)?;
+        if let Some(e) = self.ensemble_size
+            && e < 2
+        {
+            return Err(config_err("ensemble_size", "must be at least 2"));
+        }
+        if !self.mifs.threshold.is_finite() {
+            return Err(config_err("mifs.threshold", "must be finite"));
+        }
+        non_negative("mifs.beta", self.mifs.beta)?;
+        if let Some(b) = self.mifs.bins
+            && b < 2
+        {
+            return Err(config_err("mifs.bins", "must be at least 2"));
+        }
+        if self.mifs.max_selected == Some(0) {
+            return Err(config_err("mifs.max_selected", "must be at least 1"));
+        }
+        if let Some(o) = &self.ols {
+            if o.candidates == 0 {
+                return Err(config_err("ols.candidates", "must be at least 1"));
+            }
+            positive("ols.variance", o.variance)?;
+            if !(0.0..1.0).contains(&o.tolerance) {
+                return Err(config_err("ols.tolerance", "must be in [0, 1)"));
+            }
+            if o.max_count == 0 {
+                return Err(config_err("ols.max_count", "must be at least 1"));
+            }
+            if o.phase_samples < 2 {
+                return Err(config_err("ols.phase_samples", "must be at least 2"));
+            }
+        }
+        if self.features == Features::Group {
+            if self.groups.is_empty() {
+                return Err(config_err("groups", "features = group needs at least one group"));
+            }
+            for (g, grp) in self.groups.iter().enumerate() {
+                if grp.members.is_empty() {
+                    return Err(config_err(
+                        &format!("groups[{g}].members"),
+                        format!("group `{}` has no members", grp.name),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The four model variants of the paper's Table I.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Variant {
+    /// All sensors, uniform basis.
+    All,
+    /// MIFS-selected sensors, uniform basis.
+    Mifs,
+    /// Sensor groups (max), uniform basis.
+    Group,
+    /// Sensor groups, OLS basis on force DoFs.
+    GroupOls,
+}
+
+impl Variant {
+    /// All variants in Table I order.
+    pub const ALL: [Variant; 4] = [Variant::All, Variant::Mifs, Variant::Group, Variant::GroupOls];
+
+    /// Table label ("All", "MIFS", "Group", "Group + OLS").
+    pub fn label(self) -> &'static str {
+        match self {
+            Variant::All => "All",
+            Variant::Mifs => "MIFS",
+            Variant::Group => "Group",
+            Variant::GroupOls => "Group + OLS",
+        }
+    }
+
+    /// `base` with the variant's feature mode, groups and OLS switch set. `base.ols`, if set,
+    /// supplies the OLS parameters for `GroupOls` (defaults otherwise).
+    pub fn config(self, base: &BipConfig, groups: &[SensorGroup]) -> Result<BipConfig> {
+        let mut c = base.clone();
+        c.groups = Vec::new();
+        c.ols = None;
+        match self {
+            Variant::All => c.features = Features::All,
+            Variant::Mifs => c.features = Features::Mifs,
+            Variant::Group | Variant::GroupOls => {
+                c.features = Features::Group;
+                c.groups = groups.to_vec();
+                if self == Variant::GroupOls {
+                    c.ols = Some(base.ols.clone().unwrap_or_default());
+                }
+            }
+        }
+        c.validate()?;
+        Ok(c)
+    }
+}

@@ -1,0 +1,190 @@
+//! The ensemble BIP filter: constant-phase-velocity prediction and ensemble update.
+
+use nalgebra::{DMatrix, DVector};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+use crate::basis::GaussianBasis;
+use crate::enkf::{ensemble_update, row_mean};
+use crate::error::{Result, data_err};
+use crate::group::FeatureMap;
+use crate::layout::{DofLayout, Role};
+
+/// Ensemble mean and spread (sample standard deviation) of phase and phase velocity.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PhaseEstimate {
+    /// Mean phase φ̂ ∈ [0, 1].
+    pub phase: f64,
+    /// Standard deviation of the phase over the ensemble.
+    pub phase_std: f64,
+    /// Mean phase velocity (phase per sample).
+    pub velocity: f64,
+    /// Standard deviation of the phase velocity.
+    pub velocity_std: f64,
+}
+
+/// A running filter over one interaction. Feed every sample with [`Filter::update`], read
+/// references with [`Filter::predict`]. Owns its data (no borrow of the model).
+#[derive(Debug, Clone)]
+pub struct Filter {
+    x: DMatrix<f64>,
+    features: FeatureMap,
+    layout: DofLayout,
+    bases: Vec<GaussianBasis>,
+    dof_basis: Vec<usize>,
+    offsets: Vec<usize>,
+    r_diag: Vec<f64>,
+    observed: Vec<usize>,
+    process_noise: f64,
+    rng: ChaCha8Rng,
+    steps: usize,
+    obs: Vec<f64>,
+    mean: DVector<f64>,
+}
+
+impl Filter {
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn new(
+        x: DMatrix<f64>,
+        features: FeatureMap,
+        layout: DofLayout,
+        bases: Vec<GaussianBasis>,
+        dof_basis: Vec<usize>,
+        offsets: Vec<usize>,
+        r_diag: Vec<f64>,
+        process_noise: f64,
+        rng: ChaCha8Rng,
+    ) -> Self {
+        let observed = layout.indices_with_role(Role::Observed);
+        let mean = row_mean(&x);
+        let obs = vec![0.0; layout.len()];
+        Filter {
+            x,
+            features,
+            layout,
+            bases,
+            dof_basis,
+            offsets,
+            r_diag,
+            observed,
+            process_noise,
+            rng,
+            steps: 0,
+            obs,
+            mean,
+        }
+    }
+
+    /// Number of samples processed.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// The current ensemble (state_dim × E).
+    pub fn ensemble(&self) -> &DMatrix<f64> {
+        &self.x
+    }
+
+    /// Processes one raw sample (length = the model's raw layout). Controlled entries are
+    /// ignored; a non-finite observed entry (missing sensor, keypoint with confidence 0 —
+    /// pass NaN) is skipped for this step. Before every sample but the first the ensemble is
+    /// advanced by one sample: φ ← φ + φ̇ + ε/2, φ̇ ← φ̇ + ε, ε ~ N(0, q); φ is clipped to [0, 1].
+    pub fn update(&mut self, raw: &[f64]) -> Result<()> {
+        if raw.len() != self.features.raw_width {
+            return Err(data_err(format!(
+                "observation has {} values, the model's raw layout has {}",
+                raw.len(),
+                self.features.raw_width
+            )));
+        }
+        if self.steps > 0 {
+            self.advance();
+        }
+        self.features.apply_row(raw, &mut self.obs);
+        let valid: Vec<usize> = self
+            .observed
+            .iter()
+            .copied()
+            .filter(|&d| self.obs[d].is_finite())
+            .collect();
+        if !valid.is_empty() {
+            let hx = self.observe(&valid);
+            let y: Vec<f64> = valid.iter().map(|&d| self.obs[d]).collect();
+            let r: Vec<f64> = valid.iter().map(|&d| self.r_diag[d]).collect();
+            ensemble_update(&mut self.x, &hx, &y, &r, &mut self.rng)?;
+            for j in 0..self.x.ncols() {
+                self.x[(0, j)] = self.x[(0, j)].clamp(0.0, 1.0);
+            }
+        }
+        self.mean = row_mean(&self.x);
+        self.steps += 1;
+        Ok(())
+    }
+
+    fn advance(&mut self) {
+        let sd = self.process_noise.sqrt();
+        for j in 0..self.x.ncols() {
+            let e: f64 = sd * <StandardNormal as Distribution<f64>>::sample(&StandardNormal, &mut self.rng);
+            let v = self.x[(1, j)];
+            self.x[(0, j)] = (self.x[(0, j)] + v + 0.5 * e).clamp(0.0, 1.0);
+            self.x[(1, j)] = v + e;
+        }
+    }
+
+    /// Members' predicted observations of the `dofs` (m × E).
+    fn observe(&self, dofs: &[usize]) -> DMatrix<f64> {
+        let e = self.x.ncols();
+        let mut hx = DMatrix::zeros(dofs.len(), e);
+        let mut psi: Vec<Vec<f64>> = self.bases.iter().map(|b| vec![0.0; b.len()]).collect();
+        for j in 0..e {
+            let col = self.x.column(j);
+            let col = col.as_slice();
+            for (b, basis) in self.bases.iter().enumerate() {
+                basis.eval_into(col[0], &mut psi[b]);
+            }
+            for (i, &d) in dofs.iter().enumerate() {
+                let p = &psi[self.dof_basis[d]];
+                let w = &col[2 + self.offsets[d]..2 + self.offsets[d] + p.len()];
+                hx[(i, j)] = p.iter().zip(w).map(|(a, b)| a * b).sum();
+            }
+        }
+        hx
+    }
+
+    /// ŷ = h(mean state) at phase clamp(φ̂ + `lookahead`, 0, 1), all model DoFs (model layout).
+    pub fn predict(&self, lookahead: f64) -> DVector<f64> {
+        let phase = (self.mean[0] + lookahead).clamp(0.0, 1.0);
+        let mut out = DVector::zeros(self.layout.len());
+        let psi: Vec<Vec<f64>> = self.bases.iter().map(|b| b.eval(phase)).collect();
+        for d in 0..self.layout.len() {
+            let p = &psi[self.dof_basis[d]];
+            let o = 2 + self.offsets[d];
+            out[d] = p.iter().enumerate().map(|(b, v)| v * self.mean[o + b]).sum();
+        }
+        out
+    }
+
+    /// [`Filter::predict`] restricted to the controlled DoFs (model layout order).
+    pub fn predict_controlled(&self, lookahead: f64) -> DVector<f64> {
+        let all = self.predict(lookahead);
+        let idx = self.layout.indices_with_role(Role::Controlled);
+        DVector::from_iterator(idx.len(), idx.iter().map(|&i| all[i]))
+    }
+
+    /// Mean and spread of phase and phase velocity.
+    pub fn phase(&self) -> PhaseEstimate {
+        let e = self.x.ncols() as f64;
+        let sd = |row: usize| {
+            let m = self.mean[row];
+            let ss: f64 = self.x.row(row).iter().map(|v| (v - m) * (v - m)).sum();
+            (ss / (e - 1.0)).sqrt()
+        };
+        PhaseEstimate {
+            phase: self.mean[0],
+            phase_std: sd(0),
+            velocity: self.mean[1],
+            velocity_std: sd(1),
+        }
+    }
+}
