@@ -1,7 +1,7 @@
 //! The one place where nalgebra f64 (crate boundaries) meets rapier's glam f32 math.
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use rapier3d::prelude::{Pose, Quat, Vec3};
+use rapier3d::prelude::{Pose, Rotation as Quat, Vec3};
 
 /// nalgebra vector → rapier vector.
 pub fn vec_to_rapier(v: &Vector3<f64>) -> Vec3 {
