@@ -1,0 +1,134 @@
+//! Synthetic two-agent interaction: the partner (observed) moves a·sin(2πφ), the robot
+//! (controlled) answers a·sin(2πφ + 1); demos differ in length (speed) and amplitude a.
+
+use bip::{BipConfig, Dataset, DofKind, DofLayout};
+use nalgebra::DMatrix;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use std::f64::consts::TAU;
+
+const NOISE: f64 = 0.02;
+
+fn partner(phase: f64, a: f64) -> f64 {
+    a * (TAU * phase).sin()
+}
+fn robot(phase: f64, a: f64) -> f64 {
+    a * (TAU * phase + 1.0).sin()
+}
+
+fn layout() -> DofLayout {
+    DofLayout::new(vec!["partner".into(), "robot".into()], vec![DofKind::Pose, DofKind::Joint]).unwrap()
+}
+
+fn training(seed: u64) -> Dataset {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let noise = Normal::new(0.0, NOISE).unwrap();
+    let demos = (0..24)
+        .map(|_| {
+            let t: usize = rng.random_range(60..=140);
+            let a: f64 = rng.random_range(0.8..1.2);
+            let mut d = DMatrix::zeros(t, 2);
+            for i in 0..t {
+                let p = i as f64 / (t - 1) as f64;
+                d[(i, 0)] = partner(p, a) + noise.sample(&mut rng);
+                d[(i, 1)] = robot(p, a) + noise.sample(&mut rng);
+            }
+            d
+        })
+        .collect();
+    Dataset::new(layout(), demos).unwrap()
+}
+
+/// Runs the filter over a test interaction of `t` samples, amplitude `a`; returns the mean
+/// |phase error| and the mean |robot prediction error| over the last 80 % of samples.
+fn run(t: usize, a: f64) -> (f64, f64) {
+    let model = BipConfig::default().fit(&training(1)).unwrap();
+    let mut f = model.filter();
+    let mut rng = ChaCha8Rng::seed_from_u64(99);
+    let noise = Normal::new(0.0, NOISE).unwrap();
+    let (mut pe, mut ye, mut n) = (0.0, 0.0, 0.0);
+    for i in 0..t {
+        let p = i as f64 / (t - 1) as f64;
+        f.update(&[partner(p, a) + noise.sample(&mut rng), f64::NAN]).unwrap();
+        if i >= t / 5 {
+            pe += (f.phase().phase - p).abs();
+            ye += (f.predict_controlled(0.0)[0] - robot(p, a)).abs();
+            n += 1.0;
+        }
+    }
+    (pe / n, ye / n)
+}
+
+#[test]
+fn recovers_phase_and_predicts_robot_at_several_speeds() {
+    for (t, a) in [(65, 1.1), (100, 0.9), (135, 1.0)] {
+        let (pe, ye) = run(t, a);
+        eprintln!("T = {t}, a = {a}: phase error {pe:.4}, robot error {ye:.4}");
+        assert!(pe < 0.015, "T = {t}: mean phase error {pe}");
+        // Controlled amplitude ≈ 1: a 0.1 error is a 10 % of amplitude.
+        assert!(ye < 0.06, "T = {t}: mean robot prediction error {ye}");
+    }
+}
+
+#[test]
+fn lookahead_predicts_the_future() {
+    let model = BipConfig::default().fit(&training(1)).unwrap();
+    let mut f = model.filter();
+    let t = 100;
+    let (mut e0, mut e1, mut n) = (0.0, 0.0, 0.0);
+    for i in 0..70 {
+        let p = i as f64 / (t - 1) as f64;
+        f.update(&[partner(p, 1.0), f64::NAN]).unwrap();
+        if i >= 20 {
+            let fut = p + 0.1;
+            e0 += (f.predict_controlled(0.0)[0] - robot(fut, 1.0)).abs();
+            e1 += (f.predict_controlled(0.1)[0] - robot(fut, 1.0)).abs();
+            n += 1.0;
+        }
+    }
+    eprintln!("forecast error {} vs {} without look-ahead", e1 / n, e0 / n);
+    assert!(e1 / n < 0.1 && e1 < 0.5 * e0, "forecast error {} vs {} without look-ahead", e1 / n, e0 / n);
+}
+
+#[test]
+fn stalled_partner_drives_phase_velocity_to_zero() {
+    let model = BipConfig::default().fit(&training(1)).unwrap();
+    let mut f = model.filter();
+    let t = 100;
+    let nominal = 1.0 / (t - 1) as f64;
+    for i in 0..=40 {
+        let p = i as f64 / (t - 1) as f64;
+        f.update(&[partner(p, 1.0), f64::NAN]).unwrap();
+    }
+    let before = f.phase();
+    assert!((before.velocity - nominal).abs() < 0.3 * nominal, "{before:?}");
+    let hold = partner(40.0 / 99.0, 1.0);
+    for _ in 0..150 {
+        f.update(&[hold, f64::NAN]).unwrap();
+    }
+    let after = f.phase();
+    eprintln!("before stall {before:?}, after {after:?}, nominal {nominal}");
+    assert!(after.velocity.abs() < 0.2 * nominal, "stalled velocity {after:?} (nominal {nominal})");
+    assert!((after.phase - 40.0 / 99.0).abs() < 0.06, "phase drifted: {after:?}");
+}
+
+#[test]
+fn missing_observations_coast_at_phase_velocity() {
+    let model = BipConfig::default().fit(&training(1)).unwrap();
+    let mut f = model.filter();
+    let t = 100;
+    for i in 0..30 {
+        let p = i as f64 / (t - 1) as f64;
+        f.update(&[partner(p, 1.0), f64::NAN]).unwrap();
+    }
+    let a = f.phase();
+    let w_before = f.ensemble().rows(2, f.ensemble().nrows() - 2).into_owned();
+    for _ in 0..10 {
+        f.update(&[f64::NAN, f64::NAN]).unwrap();
+    }
+    let b = f.phase();
+    // No update: weights untouched, phase advanced by 10 mean velocities (zero-mean noise).
+    assert_eq!(w_before, f.ensemble().rows(2, f.ensemble().nrows() - 2).into_owned());
+    assert!((b.phase - (a.phase + 10.0 * a.velocity)).abs() < 1e-3, "{a:?} -> {b:?}");
+}
