@@ -1,0 +1,274 @@
+//! Controller parameters: gains, dead band, rate limits and safety limits.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// Full scale of the robot's 8-bit force sensors (raw counts).
+pub const RAW_FULL_SCALE: f64 = 255.0;
+
+/// Parameters of the retargeting controller. Forces are raw sensor counts (0–255),
+/// everything else SI (m, s, rad).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RetargetConfig {
+    /// Admittance gain: commanded pad speed along its outward normal (towards the
+    /// contact) per raw count of force error, (m/s) per count. Mapped to joint space
+    /// through the pad Jacobian.
+    pub admittance_gain_m_per_s_per_count: f64,
+    /// Dead band (raw counts): force errors inside ±dead band command no motion; a
+    /// channel reads "in contact" above it and a reference at or below it means "no
+    /// force wanted".
+    pub dead_band_raw: f64,
+    /// Cap on the commanded pad speed along its normal from the force law (m/s).
+    pub max_pad_speed_m_per_s: f64,
+    /// Joint velocity cap as a fraction of each joint's Panda velocity limit (0, 1].
+    pub velocity_fraction: f64,
+    /// Largest change of any joint target in one tick (rad).
+    pub max_step_rad: f64,
+    /// Targets stay this far inside the joint position limits (rad).
+    pub position_margin_rad: f64,
+    /// Damping λ of the damped least-squares pad-to-joint mapping (m/rad: pad
+    /// Jacobian rows are metres per radian). Pads whose normal-motion Jacobian row is
+    /// shorter than λ are treated as unable to move along their normal.
+    pub dls_damping_m: f64,
+    /// Hard cap on any single sensor (raw counts). Above it the arm backs off (moves
+    /// its loaded pads against their outward normals, away from the contact) whatever
+    /// the reference says. Saturation is 255.
+    pub force_cap_raw: f64,
+    /// Outward pad speed while a sensor is over the cap (m/s).
+    pub cap_backoff_speed_m_per_s: f64,
+    /// On release (no reference force on an arm) the force offset of each joint
+    /// returns towards the reference motion at this speed (rad/s).
+    pub release_speed_rad_per_s: f64,
+    /// Minimum distance between the origins of the two hand links (m), checked by
+    /// forward kinematics on the commanded targets.
+    pub min_hand_distance_m: f64,
+    /// Torque-limit proxy, joints 1–6 (rad): the sim's position motors saturate
+    /// when the target leads the measured angle by more than max torque / stiffness,
+    /// so the force offset never pushes a target further than this from the
+    /// measured joint angle (beyond it more offset would buy no more torque).
+    pub max_motor_lead_rad: [f64; 6],
+}
+
+impl Default for RetargetConfig {
+    fn default() -> Self {
+        Self {
+            admittance_gain_m_per_s_per_count: 0.002,
+            dead_band_raw: 1.0,
+            max_pad_speed_m_per_s: 0.15,
+            velocity_fraction: 0.5,
+            max_step_rad: 0.05,
+            position_margin_rad: 0.02,
+            dls_damping_m: 0.05,
+            force_cap_raw: 160.0,
+            cap_backoff_speed_m_per_s: 0.05,
+            release_speed_rad_per_s: 0.5,
+            min_hand_distance_m: 0.2,
+            max_motor_lead_rad: [0.3; 6],
+        }
+    }
+}
+
+fn check(ok: bool, field: &'static str, reason: impl Into<String>) -> Result<()> {
+    if ok {
+        Ok(())
+    } else {
+        Err(Error::Config {
+            field,
+            reason: reason.into(),
+        })
+    }
+}
+
+fn positive(value: f64, field: &'static str) -> Result<()> {
+    check(
+        value.is_finite() && value > 0.0,
+        field,
+        format!("must be finite and > 0, got {value}"),
+    )
+}
+
+impl RetargetConfig {
+    /// Checks every field; the error names the first offending one.
+    pub fn validate(&self) -> Result<()> {
+        positive(
+            self.admittance_gain_m_per_s_per_count,
+            "admittance_gain_m_per_s_per_count",
+        )?;
+        check(
+            self.dead_band_raw.is_finite() && self.dead_band_raw >= 0.0,
+            "dead_band_raw",
+            format!("must be finite and >= 0, got {}", self.dead_band_raw),
+        )?;
+        positive(self.max_pad_speed_m_per_s, "max_pad_speed_m_per_s")?;
+        check(
+            self.velocity_fraction.is_finite()
+                && self.velocity_fraction > 0.0
+                && self.velocity_fraction <= 1.0,
+            "velocity_fraction",
+            format!("must be in (0, 1], got {}", self.velocity_fraction),
+        )?;
+        positive(self.max_step_rad, "max_step_rad")?;
+        check(
+            self.position_margin_rad.is_finite()
+                && self.position_margin_rad >= 0.0
+                && self.position_margin_rad < 0.5,
+            "position_margin_rad",
+            format!("must be in [0, 0.5), got {}", self.position_margin_rad),
+        )?;
+        positive(self.dls_damping_m, "dls_damping_m")?;
+        check(
+            self.force_cap_raw.is_finite()
+                && self.force_cap_raw > self.dead_band_raw
+                && self.force_cap_raw <= RAW_FULL_SCALE,
+            "force_cap_raw",
+            format!(
+                "must be above dead_band_raw ({}) and <= {RAW_FULL_SCALE}, got {}",
+                self.dead_band_raw, self.force_cap_raw
+            ),
+        )?;
+        positive(self.cap_backoff_speed_m_per_s, "cap_backoff_speed_m_per_s")?;
+        positive(self.release_speed_rad_per_s, "release_speed_rad_per_s")?;
+        check(
+            self.min_hand_distance_m.is_finite() && self.min_hand_distance_m >= 0.0,
+            "min_hand_distance_m",
+            format!("must be finite and >= 0, got {}", self.min_hand_distance_m),
+        )?;
+        for &lead in &self.max_motor_lead_rad {
+            positive(lead, "max_motor_lead_rad")?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn field_of(cfg: &RetargetConfig) -> Option<&'static str> {
+        match cfg.validate() {
+            Err(Error::Config { field, .. }) => Some(field),
+            _ => None,
+        }
+    }
+
+    #[test]
+    fn default_is_valid() {
+        assert!(RetargetConfig::default().validate().is_ok());
+    }
+
+    #[test]
+    fn each_bad_field_is_named() {
+        let d = RetargetConfig::default();
+        let cases: Vec<(RetargetConfig, &str)> = vec![
+            (
+                RetargetConfig {
+                    admittance_gain_m_per_s_per_count: 0.0,
+                    ..d.clone()
+                },
+                "admittance_gain_m_per_s_per_count",
+            ),
+            (
+                RetargetConfig {
+                    dead_band_raw: f64::NAN,
+                    ..d.clone()
+                },
+                "dead_band_raw",
+            ),
+            (
+                RetargetConfig {
+                    max_pad_speed_m_per_s: -1.0,
+                    ..d.clone()
+                },
+                "max_pad_speed_m_per_s",
+            ),
+            (
+                RetargetConfig {
+                    velocity_fraction: 1.5,
+                    ..d.clone()
+                },
+                "velocity_fraction",
+            ),
+            (
+                RetargetConfig {
+                    max_step_rad: 0.0,
+                    ..d.clone()
+                },
+                "max_step_rad",
+            ),
+            (
+                RetargetConfig {
+                    position_margin_rad: -0.1,
+                    ..d.clone()
+                },
+                "position_margin_rad",
+            ),
+            (
+                RetargetConfig {
+                    dls_damping_m: f64::INFINITY,
+                    ..d.clone()
+                },
+                "dls_damping_m",
+            ),
+            (
+                RetargetConfig {
+                    force_cap_raw: 300.0,
+                    ..d.clone()
+                },
+                "force_cap_raw",
+            ),
+            (
+                RetargetConfig {
+                    force_cap_raw: 0.5,
+                    ..d.clone()
+                },
+                "force_cap_raw",
+            ),
+            (
+                RetargetConfig {
+                    cap_backoff_speed_m_per_s: 0.0,
+                    ..d.clone()
+                },
+                "cap_backoff_speed_m_per_s",
+            ),
+            (
+                RetargetConfig {
+                    release_speed_rad_per_s: -0.5,
+                    ..d.clone()
+                },
+                "release_speed_rad_per_s",
+            ),
+            (
+                RetargetConfig {
+                    min_hand_distance_m: f64::NAN,
+                    ..d.clone()
+                },
+                "min_hand_distance_m",
+            ),
+            (
+                RetargetConfig {
+                    max_motor_lead_rad: [0.3, 0.3, 0.0, 0.3, 0.3, 0.3],
+                    ..d.clone()
+                },
+                "max_motor_lead_rad",
+            ),
+        ];
+        for (cfg, field) in cases {
+            assert_eq!(field_of(&cfg), Some(field), "{cfg:?}");
+        }
+    }
+
+    #[test]
+    fn serde_round_trip_and_unknown_fields() {
+        let d = RetargetConfig::default();
+        let text = serde_json::to_string(&d).unwrap();
+        let back: RetargetConfig = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, d);
+        // Missing fields take defaults; unknown fields are rejected.
+        let partial: RetargetConfig = serde_json::from_str(r#"{"dead_band_raw": 2.0}"#).unwrap();
+        assert_eq!(partial.dead_band_raw, 2.0);
+        assert_eq!(partial.force_cap_raw, d.force_cap_raw);
+        assert!(serde_json::from_str::<RetargetConfig>(r#"{"gain": 1.0}"#).is_err());
+    }
+}

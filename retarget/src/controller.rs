@@ -1,0 +1,548 @@
+//! The retargeting controller: reference motion + reference channel forces +
+//! measured pad readings → 12 joint position targets.
+//!
+//! Directions: a pad presses harder on what touches it by moving along its own
+//! outward normal (pad +z, pointing from the robot into the world, towards the
+//! contact) and backs off by moving against it. "Press speed" below is the pad
+//! centre's speed along its outward normal.
+//!
+//! Per arm and tick:
+//! 1. Each channel with a reference force above the dead band, or a measured force
+//!    above it, gets one task row: the mean press speed of its pads as a
+//!    function of the arm's joints 1–6 (pad Jacobians; pads weighted by their reading
+//!    when the channel is in contact; before contact by how squarely they face the
+//!    embrace centre, the mean of the two hands' and the chest's pad centres). Its commanded speed
+//!    is the admittance law b = k · dead_band(ref − measured), capped at
+//!    `max_pad_speed_m_per_s`: press (wrap further) while below the reference,
+//!    including before contact, back off above it, hold inside the dead band.
+//! 2. Damped least squares over the (≤ 4) rows gives joint speeds; integrated, they
+//!    form the arm's force offset, which is added to the reference motion. Solving
+//!    the rows jointly rather than summing per-channel solutions keeps a channel that
+//!    is already at its force from being dragged by its neighbours.
+//! 3. With no reference force on the arm (release) each joint's offset also returns
+//!    towards 0 at at least `release_speed_rad_per_s` (unless the back-off law moves
+//!    that joint the other way), so the arm opens towards the reference motion.
+//! 4. Hard cap: if any pad of the arm, or any chest/back pad, reads above
+//!    `force_cap_raw`, every channel of the arm in contact backs off at
+//!    `cap_backoff_speed_m_per_s` and none presses, whatever the reference.
+//! 5. Limits: offset steps are rate limited; the offset stops growing where the
+//!    target would leave the position limits or lead the measured joint angle by more
+//!    than `max_motor_lead_rad` (torque proxy; also the anti-windup); the targets are
+//!    clamped to the position limits and to one rate-limited step from the previous
+//!    target; if the commanded hands come closer than `min_hand_distance_m` (and
+//!    closer than before), the step of both arms is shortened (halved, quartered,
+//!    or dropped).
+//! 6. Infeasible force: a channel still below its reference (by more than the dead
+//!    band) whose pads pressed at less than half the commanded speed after all
+//!    limits (or whose arm was capped) reports its shortfall ref − measured.
+
+use nalgebra::{Point3, RowVector6, Vector3, Vector4, Vector6};
+use robots::{Channel, RobotModel, Side};
+use serde::{Deserialize, Serialize};
+
+use crate::config::RetargetConfig;
+use crate::dls::{self, TaskMatrix};
+use crate::error::{Error, Result};
+use crate::limits::CommandLimits;
+use crate::pads::{ChannelPads, LinkJacobian, arm_of, channel_pads};
+
+/// Number of force sensors read by the controller.
+pub const SENSOR_COUNT: usize = 61;
+/// Number of commanded joints (joints 1–6 of each arm; joint 7 is held).
+pub const COMMANDED: usize = 12;
+/// Number of operator force channels.
+pub const CHANNELS: usize = 8;
+
+/// What an arm is doing this tick.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// No reference force, no contact, no force offset: targets follow the reference.
+    FollowMotion,
+    /// Some channel of the arm has a reference force: wrapping towards it / tracking it.
+    TrackForce,
+    /// No reference force but contact or force offset left: opening.
+    Release,
+}
+
+/// One control tick's inputs.
+#[derive(Debug, Clone)]
+pub struct TickInput {
+    /// Tick period (s), > 0.
+    pub dt: f64,
+    /// Reference joint positions (rad): left joints 1–6, then right joints 1–6.
+    pub reference_q: [f64; COMMANDED],
+    /// Reference forces (raw counts, ≥ 0) in `robots::Channel::ALL` order.
+    pub reference_force: [f64; CHANNELS],
+    /// Raw readings of the 61 robot sensors (counts), in manifest order.
+    pub measured: [f64; SENSOR_COUNT],
+    /// Current joint state, one angle per model dof (rad).
+    pub q: Vec<f64>,
+}
+
+/// One control tick's outputs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TickOutput {
+    /// Joint position targets (rad), same order as `TickInput::reference_q`.
+    pub targets: [f64; COMMANDED],
+    /// Reference force that could not be realised this tick because a limit was
+    /// reached while the channel's force was below its reference (raw counts).
+    pub infeasible: [f64; CHANNELS],
+    /// Mode of the left and right arm.
+    pub mode: [Mode; 2],
+    /// True if any sensor read above the force cap this tick.
+    pub capped: bool,
+    /// Measured channel readings (max over each channel's pads, raw counts).
+    pub channel_force: [f64; CHANNELS],
+}
+
+/// The retargeting and force-matching controller. Holds its integral state (force
+/// offsets and previous targets) between ticks.
+#[derive(Debug, Clone)]
+pub struct Retargeter {
+    model: RobotModel,
+    config: RetargetConfig,
+    commanded: [usize; COMMANDED],
+    limits: CommandLimits,
+    pads: [ChannelPads; CHANNELS],
+    /// Sensors on neither arm (chest, back).
+    body_sensors: Vec<usize>,
+    /// Centre of each hand's pads: carrying link and point in that link's frame.
+    hand_points: [(usize, Point3<f64>); 2],
+    /// Centre of the chest pads (link, point in link), or the root link origin.
+    chest_point: (usize, Point3<f64>),
+    offset: [f64; COMMANDED],
+    prev_target: Option<[f64; COMMANDED]>,
+    prev_hand_distance: f64,
+}
+
+fn input_error(field: &'static str, reason: String) -> Error {
+    Error::Input { field, reason }
+}
+
+fn finite_all(values: &[f64], field: &'static str) -> Result<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(input_error(
+            field,
+            format!("element {i} is not finite ({})", values[i]),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Mean of a channel's pad centres on the link carrying most of them.
+fn hand_point(pads: &ChannelPads) -> Result<(usize, Point3<f64>)> {
+    let mut best: Option<(usize, usize)> = None;
+    for &l in &pads.links {
+        let n = pads.links.iter().filter(|&&m| m == l).count();
+        if best.is_none_or(|(_, bn)| n > bn) {
+            best = Some((l, n));
+        }
+    }
+    let (link, n) = best.ok_or_else(|| Error::Model {
+        element: "hand channel".into(),
+        reason: "no pads".into(),
+    })?;
+    let mut sum = Vector3::zeros();
+    for (j, &l) in pads.links.iter().enumerate() {
+        if l == link {
+            sum += pads.poses[j].translation.vector;
+        }
+    }
+    Ok((link, Point3::from(sum / n as f64)))
+}
+
+/// Centre of the chest pads (groups named `chest*`), all on one link; the root link
+/// origin if the model has no chest pads.
+fn chest_point(model: &RobotModel) -> Result<(usize, Point3<f64>)> {
+    let groups = model.groups();
+    let chest: Vec<&robots::SensorSpec> = model
+        .sensors()
+        .iter()
+        .filter(|s| groups.get(s.group).is_some_and(|g| g.starts_with("chest")))
+        .collect();
+    let Some(first) = chest.first() else {
+        return Ok((model.root(), Point3::origin()));
+    };
+    if chest.iter().any(|s| s.link != first.link) {
+        return Err(Error::Model {
+            element: "chest sensors".into(),
+            reason: "chest pads must all sit on one link".into(),
+        });
+    }
+    let sum: Vector3<f64> = chest.iter().map(|s| s.pose.translation.vector).sum();
+    Ok((first.link, Point3::from(sum / chest.len() as f64)))
+}
+
+/// Weights of a channel's pads in its task row. In contact: each pad's reading, so
+/// only the loaded pads steer. Before contact: cos² of the angle between the pad's
+/// outward normal and the direction to the embrace centre (pads facing away get 0);
+/// if none faces it, the pad closest to facing it alone.
+fn pad_weights(
+    pads: &ChannelPads,
+    pad_poses: &[nalgebra::Isometry3<f64>],
+    measured: &[f64],
+    contact: bool,
+    centre: &Point3<f64>,
+) -> Vec<f64> {
+    if contact {
+        return pads.sensors.iter().map(|&s| measured[s].max(0.0)).collect();
+    }
+    let cosines: Vec<f64> = pad_poses
+        .iter()
+        .map(|pose| {
+            let to_centre = centre - Point3::from(pose.translation.vector);
+            let n = to_centre.norm();
+            if n > 1e-9 {
+                (pose.rotation * Vector3::z()).dot(&to_centre) / n
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let mut w: Vec<f64> = cosines.iter().map(|&c| c.max(0.0).powi(2)).collect();
+    if w.iter().all(|&x| x <= 0.0) {
+        let mut best = 0;
+        for (j, &c) in cosines.iter().enumerate() {
+            if c > cosines[best] {
+                best = j;
+            }
+        }
+        if let Some(x) = w.get_mut(best) {
+            *x = 1.0;
+        }
+    }
+    w
+}
+
+/// Dead band: zero inside ±db, shifted by db outside (continuous).
+fn dead_band(e: f64, db: f64) -> f64 {
+    if e > db {
+        e - db
+    } else if e < -db {
+        e + db
+    } else {
+        0.0
+    }
+}
+
+impl Retargeter {
+    /// Builds the controller for `model`; validates `config` and checks that the
+    /// model has 61 sensors, 8 non-empty channels and limits on every commanded joint.
+    pub fn new(model: &RobotModel, config: RetargetConfig) -> Result<Self> {
+        config.validate()?;
+        let n_sensors = model.sensors().len();
+        if n_sensors != SENSOR_COUNT {
+            return Err(Error::Model {
+                element: "sensors".into(),
+                reason: format!("expected {SENSOR_COUNT} sensors, model has {n_sensors}"),
+            });
+        }
+        let commanded = model.commanded_dofs();
+        let limits = CommandLimits::new(model, &commanded, &config)?;
+        let pads = channel_pads(model)?;
+        let body_sensors = (0..n_sensors)
+            .filter(|&s| model.sensors()[s].channel.is_none())
+            .collect();
+        let hand_points = [hand_point(&pads[0])?, hand_point(&pads[4])?];
+        let chest_point = chest_point(model)?;
+        Ok(Self {
+            model: model.clone(),
+            config,
+            commanded,
+            limits,
+            pads,
+            body_sensors,
+            hand_points,
+            chest_point,
+            offset: [0.0; COMMANDED],
+            prev_target: None,
+            prev_hand_distance: f64::INFINITY,
+        })
+    }
+
+    /// The configuration in use.
+    pub fn config(&self) -> &RetargetConfig {
+        &self.config
+    }
+
+    /// Current force offsets added to the reference motion (rad), target order.
+    pub fn offsets(&self) -> [f64; COMMANDED] {
+        self.offset
+    }
+
+    /// Forgets the force offsets and the previous targets (next tick starts from the
+    /// measured joint state).
+    pub fn reset(&mut self) {
+        self.offset = [0.0; COMMANDED];
+        self.prev_target = None;
+        self.prev_hand_distance = f64::INFINITY;
+    }
+
+    fn validate_input(&self, input: &TickInput) -> Result<()> {
+        if !(input.dt.is_finite() && input.dt > 0.0) {
+            return Err(input_error(
+                "dt",
+                format!("must be finite and > 0, got {}", input.dt),
+            ));
+        }
+        finite_all(&input.reference_q, "reference_q")?;
+        finite_all(&input.reference_force, "reference_force")?;
+        if let Some(i) = input.reference_force.iter().position(|&f| f < 0.0) {
+            return Err(input_error(
+                "reference_force",
+                format!("element {i} is negative ({})", input.reference_force[i]),
+            ));
+        }
+        finite_all(&input.measured, "measured")?;
+        if input.q.len() != self.model.dof() {
+            return Err(input_error(
+                "q",
+                format!(
+                    "length {} but the model has {} dofs",
+                    input.q.len(),
+                    self.model.dof()
+                ),
+            ));
+        }
+        finite_all(&input.q, "q")
+    }
+
+    /// Distance between the two hands' pad centres at joint state `q` (m).
+    fn hand_distance(&self, q: &[f64]) -> Result<f64> {
+        let poses = self.model.link_poses(q)?;
+        let p = |(l, x): (usize, Point3<f64>)| poses[l] * x;
+        Ok((p(self.hand_points[0]) - p(self.hand_points[1])).norm())
+    }
+
+    /// `q` with the commanded dofs replaced by `targets`.
+    fn with_targets(&self, q: &[f64], targets: &[f64; COMMANDED]) -> Vec<f64> {
+        let mut full = q.to_vec();
+        for (k, &dof) in self.commanded.iter().enumerate() {
+            full[dof] = targets[k];
+        }
+        full
+    }
+
+    /// One control tick. Errors on malformed input; never panics.
+    pub fn tick(&mut self, input: &TickInput) -> Result<TickOutput> {
+        self.validate_input(input)?;
+        let cfg = &self.config;
+        let dt = input.dt;
+        let db = cfg.dead_band_raw;
+        let measured = &input.measured;
+
+        let prev = match self.prev_target {
+            Some(p) => p,
+            None => {
+                let mut p = [0.0; COMMANDED];
+                for (k, &dof) in self.commanded.iter().enumerate() {
+                    p[k] = self.limits.clamp_position(k, input.q[dof]);
+                }
+                self.prev_hand_distance = self.hand_distance(&self.with_targets(&input.q, &p))?;
+                p
+            }
+        };
+
+        let mut channel_force = [0.0; CHANNELS];
+        for (c, f) in channel_force.iter_mut().enumerate() {
+            *f = self.pads[c].reading(measured);
+        }
+        let over_cap = |sensors: &[usize]| sensors.iter().any(|&s| measured[s] > cfg.force_cap_raw);
+        let body_capped = over_cap(&self.body_sensors);
+        let mut arm_capped = [body_capped; 2];
+        for (c, ch) in Channel::ALL.iter().enumerate() {
+            if over_cap(&self.pads[c].sensors) {
+                arm_capped[arm_of(*ch)] = true;
+            }
+        }
+        let capped = arm_capped[0] || arm_capped[1];
+
+        let poses = self.model.link_poses(&input.q)?;
+        let world = |(l, x): (usize, Point3<f64>)| poses[l] * x;
+        // Embrace centre: where the partner's torso would be. Before contact, the pads
+        // facing it lead the wrapping (pads tile each link all around, so a plain mean
+        // of their normals would cancel).
+        let centre = Point3::from(
+            (world(self.hand_points[0]).coords
+                + world(self.hand_points[1]).coords
+                + world(self.chest_point).coords)
+                / 3.0,
+        );
+        let mut new_offset = self.offset;
+        let mut rows = [TaskMatrix::zeros(), TaskMatrix::zeros()];
+        let mut wanted = [[0.0f64; 4]; 2];
+        let mut mode = [Mode::FollowMotion; 2];
+
+        for (arm, side) in [Side::Left, Side::Right].into_iter().enumerate() {
+            let dofs = self.model.arm_dofs(side);
+            let cols = [dofs[0], dofs[1], dofs[2], dofs[3], dofs[4], dofs[5]];
+            let base = 6 * arm;
+            let mut b = Vector4::zeros();
+            let mut any_wants = false;
+            let mut any_contact = false;
+            let mut jacobians: Vec<(usize, LinkJacobian)> = Vec::new();
+            for i in 0..4 {
+                let c = 4 * arm + i;
+                let r = input.reference_force[c];
+                let m = channel_force[c];
+                let wants = r > db;
+                let contact = m > db;
+                any_wants |= wants;
+                any_contact |= contact;
+                let speed = if arm_capped[arm] {
+                    if !contact {
+                        continue;
+                    }
+                    -cfg.cap_backoff_speed_m_per_s
+                } else if wants || contact {
+                    (cfg.admittance_gain_m_per_s_per_count * dead_band(r - m, db))
+                        .clamp(-cfg.max_pad_speed_m_per_s, cfg.max_pad_speed_m_per_s)
+                } else {
+                    continue;
+                };
+                let pads = &self.pads[c];
+                let pad_poses: Vec<_> = (0..pads.sensors.len())
+                    .map(|j| poses[pads.links[j]] * pads.poses[j])
+                    .collect();
+                let weights = pad_weights(pads, &pad_poses, measured, contact, &centre);
+                let mut row = RowVector6::zeros();
+                let mut weight_sum = 0.0;
+                for (j, &w) in weights.iter().enumerate() {
+                    if w <= 0.0 {
+                        continue;
+                    }
+                    let link = pads.links[j];
+                    if !jacobians.iter().any(|(l, _)| *l == link) {
+                        let origin = poses[link].translation.vector.into();
+                        jacobians.push((
+                            link,
+                            LinkJacobian::new(&self.model, &input.q, link, origin, &cols)?,
+                        ));
+                    }
+                    let jac = jacobians
+                        .iter()
+                        .find(|(l, _)| *l == link)
+                        .map(|(_, jac)| jac)
+                        .ok_or_else(|| Error::Model {
+                            element: format!("link {link}"),
+                            reason: "missing Jacobian".into(),
+                        })?;
+                    let pose = pad_poses[j];
+                    let press: Vector3<f64> = pose.rotation * Vector3::z();
+                    row += jac.normal_row(&pose.translation.vector.into(), &press) * w;
+                    weight_sum += w;
+                }
+                if weight_sum > 0.0 {
+                    rows[arm].set_row(i, &(row / weight_sum));
+                    b[i] = speed;
+                    wanted[arm][i] = speed;
+                }
+            }
+            mode[arm] = if any_wants && !arm_capped[arm] {
+                Mode::TrackForce
+            } else if any_contact || self.offset[base..base + 6].iter().any(|o| *o != 0.0) {
+                Mode::Release
+            } else {
+                Mode::FollowMotion
+            };
+            let dq: Vector6<f64> = dls::solve(&rows[arm], &b, cfg.dls_damping_m);
+            for j in 0..6 {
+                let k = base + j;
+                let o = self.offset[k];
+                let mut step = dq[j] * dt;
+                if mode[arm] == Mode::Release {
+                    // Open towards the reference at least at the release speed, unless
+                    // the force law is backing this joint off the other way (then the
+                    // back-off wins: summing them would cancel it).
+                    let leak = -o.signum() * (cfg.release_speed_rad_per_s * dt).min(o.abs());
+                    if step * leak >= 0.0 && leak.abs() > step.abs() {
+                        step = leak;
+                    }
+                }
+                let s = self.limits.step(k, dt);
+                step = step.clamp(-s, s);
+                let mut next = o + step;
+                // Anti-windup: stop growing where the target would leave the position
+                // limits or lead the measured angle past the motor-saturation proxy.
+                let r = input.reference_q[k];
+                let qm = input.q[self.commanded[k]];
+                let lead = cfg.max_motor_lead_rad[j];
+                let hi = self.limits.upper[k].min(qm + lead) - r;
+                let lo = self.limits.lower[k].max(qm - lead) - r;
+                if step > 0.0 && next > hi {
+                    next = o.max(hi);
+                } else if step < 0.0 && next < lo {
+                    next = o.min(lo);
+                }
+                new_offset[k] = next;
+            }
+        }
+
+        let mut targets = [0.0; COMMANDED];
+        for k in 0..COMMANDED {
+            targets[k] = self
+                .limits
+                .clamp(k, input.reference_q[k] + new_offset[k], prev[k], dt);
+        }
+
+        // Hand–hand distance, from forward kinematics of the commanded targets.
+        let mut distance = self.hand_distance(&self.with_targets(&input.q, &targets))?;
+        if distance < cfg.min_hand_distance_m && distance < self.prev_hand_distance {
+            let mut alpha = 0.0;
+            for trial in [0.5, 0.25] {
+                let mut t = prev;
+                for k in 0..COMMANDED {
+                    t[k] = prev[k] + trial * (targets[k] - prev[k]);
+                }
+                let d = self.hand_distance(&self.with_targets(&input.q, &t))?;
+                if d >= cfg.min_hand_distance_m || d >= self.prev_hand_distance {
+                    alpha = trial;
+                    distance = d;
+                    break;
+                }
+            }
+            if alpha == 0.0 {
+                distance = self.prev_hand_distance;
+            }
+            for k in 0..COMMANDED {
+                targets[k] = prev[k] + alpha * (targets[k] - prev[k]);
+                new_offset[k] = self.offset[k] + alpha * (new_offset[k] - self.offset[k]);
+            }
+        }
+
+        // Infeasibility: still below the reference, but the pads could not press
+        // at (half) the commanded speed after the limits, or the arm was capped.
+        let mut infeasible = [0.0; CHANNELS];
+        for arm in 0..2 {
+            let base = 6 * arm;
+            let mut moved = Vector6::zeros();
+            for j in 0..6 {
+                moved[j] = (new_offset[base + j] - self.offset[base + j]) / dt;
+            }
+            let achieved = rows[arm] * moved;
+            for i in 0..4 {
+                let c = 4 * arm + i;
+                let shortfall = input.reference_force[c] - channel_force[c];
+                if shortfall <= db {
+                    continue;
+                }
+                let blocked = arm_capped[arm] || achieved[i] < 0.5 * wanted[arm][i];
+                if blocked {
+                    infeasible[c] = shortfall;
+                }
+            }
+        }
+
+        self.offset = new_offset;
+        self.prev_target = Some(targets);
+        self.prev_hand_distance = distance;
+        Ok(TickOutput {
+            targets,
+            infeasible,
+            mode,
+            capped,
+            channel_force,
+        })
+    }
+}

@@ -1,0 +1,462 @@
+//! Kinematic tests of the controller on the built-in robot model (no physics): the
+//! pad Jacobian rows against finite differences, damped least-squares steps against
+//! forward kinematics, and the control law's directions, caps and limits.
+
+use approx::assert_relative_eq;
+use nalgebra::{Point3, Vector3, Vector4};
+use retarget::dls::{self, TaskMatrix};
+use retarget::pads::{LinkJacobian, channel_pads};
+use retarget::{Error, Mode, RetargetConfig, Retargeter, SENSOR_COUNT, TickInput};
+use robots::{RobotModel, Side};
+
+fn model() -> RobotModel {
+    RobotModel::builtin().expect("builtin model")
+}
+
+fn commanded_of(model: &RobotModel, q: &[f64]) -> [f64; 12] {
+    let mut r = [0.0; 12];
+    for (k, &dof) in model.commanded_dofs().iter().enumerate() {
+        r[k] = q[dof];
+    }
+    r
+}
+
+fn with_commanded(model: &RobotModel, q: &[f64], t: &[f64; 12]) -> Vec<f64> {
+    let mut out = q.to_vec();
+    for (k, &dof) in model.commanded_dofs().iter().enumerate() {
+        out[dof] = t[k];
+    }
+    out
+}
+
+fn arm_cols(model: &RobotModel, side: Side) -> [usize; 6] {
+    let d = model.arm_dofs(side);
+    [d[0], d[1], d[2], d[3], d[4], d[5]]
+}
+
+/// Mean pad centre of a channel and mean outward normal of its pads, world frame.
+fn channel_centre(model: &RobotModel, q: &[f64], c: usize) -> (Point3<f64>, Vector3<f64>) {
+    let poses = model.sensor_poses(q).expect("sensor poses");
+    let sensors = model.channel_sensors(robots::Channel::ALL[c]);
+    let mut p = Vector3::zeros();
+    let mut n = Vector3::zeros();
+    for &s in &sensors {
+        p += poses[s].translation.vector;
+        n += poses[s].rotation * Vector3::z();
+    }
+    let k = sensors.len() as f64;
+    (Point3::from(p / k), n / k)
+}
+
+/// The per-pad press rows (speed along the outward normal) averaged over a channel (what the controller uses before
+/// contact).
+fn channel_row(model: &RobotModel, q: &[f64], c: usize) -> nalgebra::RowVector6<f64> {
+    let pads = channel_pads(model).expect("pads");
+    let side = robots::Channel::ALL[c].side;
+    let cols = arm_cols(model, side);
+    let link_poses = model.link_poses(q).expect("poses");
+    let mut row = nalgebra::RowVector6::zeros();
+    for (j, &link) in pads[c].links.iter().enumerate() {
+        let origin = link_poses[link].translation.vector.into();
+        let jac = LinkJacobian::new(model, q, link, origin, &cols).expect("jacobian");
+        let pose = link_poses[link] * pads[c].poses[j];
+        let press = pose.rotation * Vector3::z();
+        row += jac.normal_row(&pose.translation.vector.into(), &press);
+    }
+    row / pads[c].links.len() as f64
+}
+
+#[test]
+fn pad_rows_match_finite_differences() {
+    let model = model();
+    let q = model.rest_q();
+    let pads = channel_pads(&model).expect("pads");
+    let poses0 = model.sensor_poses(&q).expect("poses");
+    for (c, ch_pads) in pads.iter().enumerate() {
+        let side = robots::Channel::ALL[c].side;
+        let cols = arm_cols(&model, side);
+        let row = channel_row(&model, &q, c);
+        for (j, &col) in cols.iter().enumerate() {
+            let h = 1e-6;
+            let mut qh = q.clone();
+            qh[col] += h;
+            let poses1 = model.sensor_poses(&qh).expect("poses");
+            // Mean displacement of the channel's pads along their normals at q.
+            let mut fd = 0.0;
+            for &s in &ch_pads.sensors {
+                let press = poses0[s].rotation * Vector3::z();
+                fd += press.dot(&(poses1[s].translation.vector - poses0[s].translation.vector)) / h;
+            }
+            fd /= ch_pads.sensors.len() as f64;
+            assert_relative_eq!(row[j], fd, epsilon = 1e-5);
+        }
+    }
+}
+
+/// Press row, centre and outward normal (world) of one pad.
+fn pad_row(
+    model: &RobotModel,
+    q: &[f64],
+    s: usize,
+) -> (nalgebra::RowVector6<f64>, Point3<f64>, Vector3<f64>) {
+    let spec = &model.sensors()[s];
+    let side = spec.channel.expect("arm pad").side;
+    let cols = arm_cols(model, side);
+    let link_poses = model.link_poses(q).expect("poses");
+    let origin = link_poses[spec.link].translation.vector.into();
+    let jac = LinkJacobian::new(model, q, spec.link, origin, &cols).expect("jacobian");
+    let pose = link_poses[spec.link] * spec.pose;
+    let press = pose.rotation * Vector3::z();
+    let p: Point3<f64> = pose.translation.vector.into();
+    (jac.normal_row(&p, &press), p, press)
+}
+
+const GOAL_M: f64 = 0.01;
+
+/// Normal-displacement task on one pad per left-arm channel: the pad indices, the
+/// true (forward-kinematics) error and the linearised rows at any q.
+struct PadTask<'a> {
+    model: &'a RobotModel,
+    pads: Vec<usize>,
+    goals: Vec<(Point3<f64>, Vector3<f64>)>,
+}
+
+impl<'a> PadTask<'a> {
+    fn new(model: &'a RobotModel, q: &[f64], pads: Vec<usize>) -> Self {
+        let goals = pads
+            .iter()
+            .map(|&s| {
+                let (_, p, n) = pad_row(model, q, s);
+                (p + n * GOAL_M, n)
+            })
+            .collect();
+        Self { model, pads, goals }
+    }
+    fn error(&self, q: &[f64]) -> Vector4<f64> {
+        let mut e = Vector4::zeros();
+        for i in 0..self.pads.len() {
+            let (_, p, _) = pad_row(self.model, q, self.pads[i]);
+            let (goal, n) = self.goals[i];
+            e[i] = n.dot(&(goal - p));
+        }
+        e
+    }
+    fn rows(&self, q: &[f64]) -> TaskMatrix {
+        let mut a = TaskMatrix::zeros();
+        for i in 0..self.pads.len() {
+            a.set_row(i, &pad_row(self.model, q, self.pads[i]).0);
+        }
+        a
+    }
+    fn step(&self, q: &[f64], lambda: f64) -> Vec<f64> {
+        let cols = arm_cols(self.model, Side::Left);
+        let dq = dls::solve(&self.rows(q), &self.error(q), lambda);
+        let mut q1 = q.to_vec();
+        for (j, &col) in cols.iter().enumerate() {
+            q1[col] += dq[j];
+        }
+        q1
+    }
+}
+
+#[test]
+fn dls_step_reduces_pad_task_error() {
+    // Move one pad of each left-arm channel GOAL_M along its own outward normal (fixed
+    // at the start). Pads 1 point in mixed directions (hand forward, forearm and upper
+    // arm backward): a conflicting task, but one DLS step must still shrink the true
+    // forward-kinematics error, for any damping.
+    let model = model();
+    let q = model.rest_q();
+    let mixed: Vec<usize> = (0..4)
+        .map(|c| model.channel_sensors(robots::Channel::ALL[c])[1])
+        .collect();
+    let task = PadTask::new(&model, &q, mixed);
+    let e0 = task.error(&q);
+    for lambda in [0.01, 0.05, 0.2] {
+        let e1 = task.error(&task.step(&q, lambda));
+        assert!(
+            e1.norm() < e0.norm(),
+            "lambda {lambda}: error {} -> {}",
+            e0.norm(),
+            e1.norm()
+        );
+    }
+}
+
+#[test]
+fn dls_iteration_converges_on_a_consistent_pad_task() {
+    // The inner pads (normal most towards −y, the other arm) of the left hand, distal
+    // forearm and upper arm pressed 1 cm towards the midline. At rest these pads'
+    // rows involve only joints 2, 4 and 6 (a planar task), so three channels are
+    // independent (all four would be rank 3: no exact solution). Iterated damped
+    // steps converge for the default damping and more.
+    let model = model();
+    let q = model.rest_q();
+    let poses = model.sensor_poses(&q).expect("poses");
+    let inner: Vec<usize> = [0, 1, 3]
+        .into_iter()
+        .map(|c| {
+            let s = model.channel_sensors(robots::Channel::ALL[c]);
+            let y = |i: usize| (poses[i].rotation * Vector3::z()).y;
+            s.into_iter()
+                .min_by(|&a, &b| y(a).total_cmp(&y(b)))
+                .expect("pads")
+        })
+        .collect();
+    let task = PadTask::new(&model, &q, inner);
+    let e0 = task.error(&q);
+    for lambda in [0.05, 0.2] {
+        let mut qk = q.clone();
+        let mut last = e0.norm();
+        for _ in 0..40 {
+            qk = task.step(&qk, lambda);
+            let e = task.error(&qk).norm();
+            assert!(
+                e <= last + 1e-12,
+                "lambda {lambda}: error rose {last} -> {e}"
+            );
+            last = e;
+        }
+        assert!(
+            last < 0.05 * e0.norm(),
+            "lambda {lambda}: {last} of {}",
+            e0.norm()
+        );
+    }
+}
+
+fn input(model: &RobotModel, q: &[f64]) -> TickInput {
+    TickInput {
+        dt: 1.0 / 30.0,
+        reference_q: commanded_of(model, q),
+        reference_force: [0.0; 8],
+        measured: [0.0; SENSOR_COUNT],
+        q: q.to_vec(),
+    }
+}
+
+#[test]
+fn follows_the_reference_motion_without_forces() {
+    let model = model();
+    let mut ctl = Retargeter::new(&model, RetargetConfig::default()).expect("ctl");
+    let q = model.rest_q();
+    let mut inp = input(&model, &q);
+    for k in 0..12 {
+        inp.reference_q[k] += 0.1;
+    }
+    let mut out = ctl.tick(&inp).expect("tick");
+    for _ in 0..30 {
+        out = ctl.tick(&inp).expect("tick");
+    }
+    assert_eq!(out.mode, [Mode::FollowMotion; 2]);
+    assert!(!out.capped);
+    for k in 0..12 {
+        assert_relative_eq!(out.targets[k], inp.reference_q[k], epsilon = 1e-12);
+    }
+    assert_eq!(out.infeasible, [0.0; 8]);
+}
+
+/// Runs ticks where the robot tracks its targets exactly (q = previous targets).
+fn run_kinematic(
+    model: &RobotModel,
+    ctl: &mut Retargeter,
+    inp: &mut TickInput,
+    ticks: usize,
+) -> retarget::TickOutput {
+    let mut out = ctl.tick(inp).expect("tick");
+    for _ in 1..ticks {
+        inp.q = with_commanded(model, &inp.q, &out.targets);
+        out = ctl.tick(inp).expect("tick");
+    }
+    inp.q = with_commanded(model, &inp.q, &out.targets);
+    out
+}
+
+#[test]
+fn reference_force_without_contact_wraps_towards_the_embrace_centre() {
+    let model = model();
+    let mut ctl = Retargeter::new(&model, RetargetConfig::default()).expect("ctl");
+    let q0 = model.rest_q();
+    let mut inp = input(&model, &q0);
+    inp.reference_force[0] = 50.0; // left hand
+    let out = run_kinematic(&model, &mut ctl, &mut inp, 5);
+    assert_eq!(out.mode, [Mode::TrackForce, Mode::FollowMotion]);
+    // Before contact the pads facing the embrace centre (mean of the hands' and the
+    // chest's pad centres) lead: the hand closes in on that centre.
+    let centre = |q: &[f64]| {
+        let (l, _) = channel_centre(&model, q, 0);
+        let (r, _) = channel_centre(&model, q, 4);
+        let poses = model.sensor_poses(q).expect("poses");
+        let chest: Vec<usize> = (0..model.sensors().len())
+            .filter(|&s| model.groups()[model.sensors()[s].group].starts_with("chest"))
+            .collect();
+        let c: Vector3<f64> = chest
+            .iter()
+            .map(|&s| poses[s].translation.vector)
+            .sum::<Vector3<f64>>()
+            / chest.len() as f64;
+        Point3::from((l.coords + r.coords + c) / 3.0)
+    };
+    let c0 = centre(&q0);
+    let (p0, _) = channel_centre(&model, &q0, 0);
+    let (p1, _) = channel_centre(&model, &inp.q, 0);
+    let closer = (p0 - c0).norm() - (p1 - c0).norm();
+    assert!(closer > 0.005, "hand closed in by {closer} m");
+    // Right arm untouched.
+    let r0 = commanded_of(&model, &q0);
+    assert_eq!(out.targets[6..], r0[6..]);
+}
+
+#[test]
+fn over_cap_backs_off_whatever_the_reference() {
+    let model = model();
+    let mut ctl = Retargeter::new(&model, RetargetConfig::default()).expect("ctl");
+    let q0 = model.rest_q();
+    let mut inp = input(&model, &q0);
+    inp.reference_force[0] = 200.0;
+    let hand = model.channel_sensors(robots::Channel::ALL[0]);
+    inp.measured[hand[0]] = 180.0; // above the 160 cap
+    let out = run_kinematic(&model, &mut ctl, &mut inp, 5);
+    assert!(out.capped);
+    assert!(out.infeasible[0] > 0.0);
+    let poses0 = model.sensor_poses(&q0).expect("poses");
+    let poses1 = model.sensor_poses(&inp.q).expect("poses");
+    let n_out = poses0[hand[0]].rotation * Vector3::z();
+    let moved =
+        -n_out.dot(&(poses1[hand[0]].translation.vector - poses0[hand[0]].translation.vector));
+    assert!(moved > 0.004, "loaded pad backed off by {moved} m");
+}
+
+#[test]
+fn above_reference_backs_off_and_release_returns_to_reference() {
+    let model = model();
+    let cfg = RetargetConfig::default();
+    let mut ctl = Retargeter::new(&model, cfg.clone()).expect("ctl");
+    let q0 = model.rest_q();
+    let mut inp = input(&model, &q0);
+    // Build up a pressing offset, then drop the reference: release mode, the offset
+    // returns to 0 no faster than the release speed plus the back-off law allow.
+    inp.reference_force[3] = 60.0;
+    run_kinematic(&model, &mut ctl, &mut inp, 10);
+    let built = ctl.offsets();
+    assert!(built[..6].iter().any(|o| o.abs() > 1e-3));
+    inp.reference_force[3] = 0.0;
+    let out = ctl.tick(&inp).expect("tick");
+    assert_eq!(out.mode[0], Mode::Release);
+    let after = ctl.offsets();
+    for j in 0..6 {
+        let step = (after[j] - built[j]).abs();
+        assert!(step <= cfg.release_speed_rad_per_s * inp.dt + 1e-12);
+        assert!(after[j].abs() <= built[j].abs());
+    }
+    let out = run_kinematic(&model, &mut ctl, &mut inp, 60);
+    assert_eq!(out.mode[0], Mode::FollowMotion);
+    assert_eq!(ctl.offsets(), [0.0; 12]);
+    let r = commanded_of(&model, &q0);
+    for (t, r) in out.targets.iter().zip(r) {
+        assert_relative_eq!(*t, r, epsilon = 1e-12);
+    }
+}
+
+#[test]
+fn blocked_arm_reports_infeasible_force() {
+    // The robot does not move (a rigid obstacle, or saturated motors): the offset
+    // grows only up to the motor-lead proxy, then the shortfall is reported.
+    let model = model();
+    let cfg = RetargetConfig::default();
+    let mut ctl = Retargeter::new(&model, cfg.clone()).expect("ctl");
+    let q0 = model.rest_q();
+    let mut inp = input(&model, &q0);
+    inp.reference_force[1] = 80.0;
+    let forearm = model.channel_sensors(robots::Channel::ALL[1]);
+    inp.measured[forearm[0]] = 20.0;
+    let mut out = ctl.tick(&inp).expect("tick");
+    for _ in 0..200 {
+        out = ctl.tick(&inp).expect("tick");
+    }
+    for (j, o) in ctl.offsets()[..6].iter().enumerate() {
+        assert!(o.abs() <= cfg.max_motor_lead_rad[j] + 1e-12);
+    }
+    assert_relative_eq!(out.infeasible[1], 60.0, epsilon = 1e-12);
+    assert_eq!(out.infeasible[0], 0.0);
+}
+
+#[test]
+fn hands_never_close_in_below_the_minimum_distance() {
+    let model = model();
+    let cfg = RetargetConfig {
+        min_hand_distance_m: 5.0, // any approach of the hands is refused
+        ..RetargetConfig::default()
+    };
+    let mut ctl = Retargeter::new(&model, cfg).expect("ctl");
+    let q0 = model.rest_q();
+    let mut inp = input(&model, &q0);
+    inp.reference_force = [60.0; 8];
+    let hand_distance = |q: &[f64]| {
+        let l = model.channel_sensors(robots::Channel::ALL[0])[0];
+        let r = model.channel_sensors(robots::Channel::ALL[4])[0];
+        let lp = model.link_poses(q).expect("links");
+        let hl = model.sensors()[l].link;
+        let hr = model.sensors()[r].link;
+        (lp[hl].translation.vector - lp[hr].translation.vector).norm()
+    };
+    let mut d = hand_distance(&q0);
+    for _ in 0..40 {
+        let out = ctl.tick(&inp).expect("tick");
+        inp.q = with_commanded(&model, &inp.q, &out.targets);
+        let d1 = hand_distance(&inp.q);
+        assert!(d1 >= d - 1e-12, "hands closed in: {d} -> {d1}");
+        d = d1;
+    }
+}
+
+#[test]
+fn bad_inputs_are_errors_naming_the_field() {
+    let model = model();
+    let mut ctl = Retargeter::new(&model, RetargetConfig::default()).expect("ctl");
+    let good = input(&model, &model.rest_q());
+    let field = |r: retarget::Result<retarget::TickOutput>| match r {
+        Err(Error::Input { field, .. }) => field,
+        other => panic!("expected an input error, got {other:?}"),
+    };
+    let mut i = good.clone();
+    i.dt = f64::NAN;
+    assert_eq!(field(ctl.tick(&i)), "dt");
+    i.dt = -0.1;
+    assert_eq!(field(ctl.tick(&i)), "dt");
+    let mut i = good.clone();
+    i.reference_q[3] = f64::INFINITY;
+    assert_eq!(field(ctl.tick(&i)), "reference_q");
+    let mut i = good.clone();
+    i.reference_force[2] = -1.0;
+    assert_eq!(field(ctl.tick(&i)), "reference_force");
+    i.reference_force[2] = f64::NAN;
+    assert_eq!(field(ctl.tick(&i)), "reference_force");
+    let mut i = good.clone();
+    i.measured[60] = f64::NAN;
+    assert_eq!(field(ctl.tick(&i)), "measured");
+    let mut i = good.clone();
+    i.q.pop();
+    assert_eq!(field(ctl.tick(&i)), "q");
+    let mut i = good.clone();
+    i.q.push(0.0);
+    assert_eq!(field(ctl.tick(&i)), "q");
+    let mut i = good.clone();
+    i.q[0] = f64::NAN;
+    assert_eq!(field(ctl.tick(&i)), "q");
+    // A rejected tick leaves the controller usable.
+    assert!(ctl.tick(&good).is_ok());
+}
+
+#[test]
+fn invalid_config_is_rejected_by_new() {
+    let model = model();
+    let cfg = RetargetConfig {
+        dls_damping_m: 0.0,
+        ..RetargetConfig::default()
+    };
+    match Retargeter::new(&model, cfg) {
+        Err(Error::Config { field, .. }) => assert_eq!(field, "dls_damping_m"),
+        other => panic!("expected a config error, got {other:?}"),
+    }
+}
