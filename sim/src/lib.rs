@@ -2,8 +2,11 @@
 //! partners, the overhead camera and pose estimator, the scripted operator, and
 //! episode recording. See `conventions` for frames, rates and collision groups.
 
+pub mod camera;
 pub mod conventions;
 pub mod convert;
 pub mod error;
+pub mod partner;
+pub mod robot;
 
 pub use error::{Error, Result};

@@ -1,0 +1,124 @@
+//! What the partner senses of the robot: contact forces from the narrow phase
+//! (solver impulses / dt between partner colliders and ROBOT-group colliders) and the
+//! free distance in front of the chest (ray casts against the ROBOT group).
+
+use nalgebra::{Point3, Vector3};
+use rapier3d::prelude::*;
+
+use super::body::PartnerBody;
+use super::segments::Side;
+use crate::conventions::{PARTNER, ROBOT};
+use crate::convert::{point_to_rapier, vec_from_rapier, vec_to_rapier};
+
+/// Total partner–robot normal force above which the two count as touching (N).
+/// Speculative contacts carry zero impulse; solver jitter stays well below this.
+pub const CONTACT_THRESHOLD_N: f64 = 1.0;
+
+/// One tick's perception. `Default` is "nothing sensed" (no contact, nothing ahead).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Observation {
+    /// Sum of normal contact force magnitudes between the partner and the robot (N).
+    pub robot_force_n: f64,
+    /// Part of it on the torso and head (N).
+    pub torso_force_n: f64,
+    /// Part of it on the right upper arm, forearm and hand (N).
+    pub right_arm_force_n: f64,
+    /// Part of it on the left arm (N).
+    pub left_arm_force_n: f64,
+    /// The robot's squeeze as the partner feels it: the forward components (towards
+    /// the robot) of the robot's forces on the torso, summed over contact manifolds
+    /// that push forward — the robot's arms pressing the back. The robot's chest,
+    /// pushing the partner backwards, does not count (N).
+    pub felt_squeeze_n: f64,
+    /// Free distance from the chest front to the robot straight ahead (m), if any
+    /// robot collider lies within 5 m.
+    pub chest_gap_m: Option<f64>,
+}
+
+impl Observation {
+    /// Whether the partner touches the robot at all.
+    pub fn in_contact(&self) -> bool {
+        self.robot_force_n > CONTACT_THRESHOLD_N
+    }
+
+    /// Whether the torso (or head) touches the robot.
+    pub fn torso_in_contact(&self) -> bool {
+        self.torso_force_n > CONTACT_THRESHOLD_N
+    }
+
+    /// Contact force on one arm (N).
+    pub fn arm_force_n(&self, side: Side) -> f64 {
+        match side {
+            Side::Right => self.right_arm_force_n,
+            Side::Left => self.left_arm_force_n,
+        }
+    }
+
+    /// Measures the current contact state of `body` in `world` (after a step).
+    pub fn measure(world: &PhysicsWorld, body: &PartnerBody) -> Observation {
+        let dt = world.integration_parameters.dt as f64;
+        let forward = body.forward();
+        let mut obs = Observation::default();
+        for &(handle, kind) in body.colliders() {
+            for pair in world.narrow_phase.contact_pairs_with(handle) {
+                let (other, partner_is_first) = if pair.collider1 == handle {
+                    (pair.collider2, true)
+                } else {
+                    (pair.collider1, false)
+                };
+                let Some(other_c) = world.colliders.get(other) else { continue };
+                if !other_c.collision_groups().memberships.intersects(ROBOT) {
+                    continue;
+                }
+                for m in pair.solver_manifolds() {
+                    let impulse: f64 = m.points.iter().map(|p| p.data.impulse as f64).sum();
+                    if impulse <= 0.0 {
+                        continue;
+                    }
+                    let f = impulse / dt;
+                    // The normal points from collider 1 to collider 2; the solver
+                    // pushes collider 2 along it.
+                    let n = vec_from_rapier(m.data.normal);
+                    let on_partner = if partner_is_first { -n } else { n } * f;
+                    match kind.side() {
+                        None => {
+                            obs.torso_force_n += f;
+                            obs.felt_squeeze_n += on_partner.dot(&forward).max(0.0);
+                        }
+                        Some(Side::Right) => obs.right_arm_force_n += f,
+                        Some(Side::Left) => obs.left_arm_force_n += f,
+                    }
+                    obs.robot_force_n += f;
+                }
+            }
+        }
+        obs.chest_gap_m = chest_gap(world, body, &forward);
+        obs
+    }
+}
+
+/// Shortest robot distance ahead of the chest front, over three rays (upper chest,
+/// mid chest, belly).
+fn chest_gap(world: &PhysicsWorld, body: &PartnerBody, forward: &Vector3<f64>) -> Option<f64> {
+    let g = body.geometry();
+    let torso = body.torso_pose(world);
+    let filter = QueryFilter::default()
+        .groups(InteractionGroups::new(PARTNER, ROBOT, InteractionTestMode::And));
+    let dir = vec_to_rapier(forward);
+    let mut best: Option<f64> = None;
+    for frac in [0.2, 0.55, 0.9] {
+        let origin: Point3<f64> = torso
+            * Point3::new(
+                g.chest_front_m() + 1e-3,
+                0.0,
+                frac * (g.shoulder_height_m - g.hip_height_m),
+            );
+        let ray = Ray::new(point_to_rapier(&origin), dir);
+        if let Some((_, toi)) = world.cast_ray(&ray, 5.0, true, filter) {
+            let d = toi as f64;
+            best = Some(best.map_or(d, |b: f64| b.min(d)));
+        }
+    }
+    best
+}
+
