@@ -8,5 +8,6 @@ pub mod convert;
 pub mod error;
 pub mod partner;
 pub mod robot;
+pub mod sensor;
 
 pub use error::{Error, Result};

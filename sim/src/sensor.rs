@@ -1,0 +1,263 @@
+//! Force-sensor model: pad normal force (N) → raw 8-bit counts, as the dataset stores.
+//!
+//! Per sample (every [`SensorConfig::sample_dt_s`], default 1/30 s), for each pad:
+//! 1. foam lag: first-order low-pass of the mean solver force, time constant
+//!    [`SensorConfig::lag_time_constant_s`] (default 60 ms), exact exponential update;
+//! 2. self-deformation false positives: bending a joint beyond a threshold squeezes
+//!    the foam next to it; pads of the listed arm part read `n_per_rad · (|q − neutral| −
+//!    threshold)` extra newtons (see [`SelfDeformation`]; defaults below);
+//! 3. Gaussian noise, standard deviation [`SensorConfig::noise_sd_n`] (default 0.15 N);
+//! 4. A/D: `raw = round(F / gain)` clamped to 0–255, gain [`SensorConfig::gain_n_per_count`]
+//!    (default 0.3 N per count: 255 counts = 76.5 N; a firm hug of 30–40 N on a loaded
+//!    pad reads 100–130, mid-range; only an unsafe squeeze saturates).
+//!
+//! Units: raw counts (u8); newtons = counts × gain.
+
+use rand::Rng;
+use rand_distr::{Distribution, StandardNormal};
+use robots::{ArmPart, RobotModel, SENSOR_COUNT, Side, mirror_arm_q};
+use serde::{Deserialize, Serialize};
+
+use crate::conventions;
+use crate::error::{Error, Result};
+
+/// Full-scale raw count.
+pub const RAW_MAX: u8 = 255;
+
+/// Foam squeezed by the robot's own joint flexion, read by the pads of one arm part.
+///
+/// The flexion is measured on the left arm's convention; right-arm angles are first
+/// mirrored ([`robots::mirror_arm_q`]), so one entry covers both arms.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SelfDeformation {
+    /// Arm part whose pads read the deformation.
+    pub part: ArmPart,
+    /// Panda joint number 1..=7.
+    pub joint: usize,
+    /// Joint angle at which that foam is relaxed (rad).
+    pub neutral_rad: f64,
+    /// Flexion |q − neutral| below which nothing registers (rad).
+    pub threshold_rad: f64,
+    /// Reading per radian of flexion beyond the threshold (N/rad).
+    pub n_per_rad: f64,
+}
+
+/// Sensor model settings. Defaults: see the module docs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorConfig {
+    /// Newtons per raw count.
+    pub gain_n_per_count: f64,
+    /// Foam first-order lag time constant (s).
+    pub lag_time_constant_s: f64,
+    /// Gaussian noise standard deviation (N), added before quantisation.
+    pub noise_sd_n: f64,
+    /// Time between readings (s).
+    pub sample_dt_s: f64,
+    /// Self-deformation false positives.
+    pub self_deformation: Vec<SelfDeformation>,
+}
+
+impl Default for SensorConfig {
+    fn default() -> Self {
+        let sd = |part, joint, neutral_rad, threshold_rad, n_per_rad| SelfDeformation {
+            part,
+            joint,
+            neutral_rad,
+            threshold_rad,
+            n_per_rad,
+        };
+        SensorConfig {
+            gain_n_per_count: 0.3,
+            lag_time_constant_s: 0.06,
+            noise_sd_n: 0.15,
+            sample_dt_s: conventions::SAMPLE_DT,
+            self_deformation: vec![
+                // Elbow crease: forearm (proximal) and upper-arm foam squeezed as j4 bends.
+                sd(ArmPart::ForearmProximal, 4, 0.0, 1.2, 4.0),
+                sd(ArmPart::UpperArm, 4, 0.0, 1.2, 3.0),
+                // Shoulder: upper-arm foam squeezed when j1 swings far from rest.
+                sd(ArmPart::UpperArm, 1, robots::REST_LEFT[0], 1.0, 2.0),
+                // Wrist: hand foam squeezed when j6 bends away from straight (π).
+                sd(ArmPart::Hand, 6, std::f64::consts::PI, 0.8, 3.0),
+            ],
+        }
+    }
+}
+
+impl SensorConfig {
+    /// Check every field; errors name the field.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |field: String, reason: &str| {
+            Err(Error::Invalid {
+                field,
+                reason: reason.into(),
+            })
+        };
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        if !pos(self.gain_n_per_count) {
+            return bad("gain_n_per_count".into(), "must be finite and > 0");
+        }
+        if !(self.lag_time_constant_s.is_finite() && self.lag_time_constant_s >= 0.0) {
+            return bad("lag_time_constant_s".into(), "must be finite and ≥ 0");
+        }
+        if !(self.noise_sd_n.is_finite() && self.noise_sd_n >= 0.0) {
+            return bad("noise_sd_n".into(), "must be finite and ≥ 0");
+        }
+        if !pos(self.sample_dt_s) {
+            return bad("sample_dt_s".into(), "must be finite and > 0");
+        }
+        for (i, s) in self.self_deformation.iter().enumerate() {
+            if !(1..=7).contains(&s.joint) {
+                return bad(format!("self_deformation[{i}].joint"), "must be 1..=7");
+            }
+            if ![s.neutral_rad, s.threshold_rad, s.n_per_rad]
+                .iter()
+                .all(|v| v.is_finite())
+                || s.threshold_rad < 0.0
+                || s.n_per_rad < 0.0
+            {
+                return bad(
+                    format!("self_deformation[{i}]"),
+                    "angles finite, threshold and n_per_rad ≥ 0",
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Stateful sensor model for the 61 pads (the lag filter remembers).
+#[derive(Debug, Clone)]
+pub struct SensorModel {
+    cfg: SensorConfig,
+    /// Per sensor: (side, part) for arm pads.
+    arm: Vec<Option<(Side, ArmPart)>>,
+    left_dofs: [usize; 7],
+    right_dofs: [usize; 7],
+    dof: usize,
+    filtered: [f64; SENSOR_COUNT],
+}
+
+impl SensorModel {
+    pub fn new(model: &RobotModel, cfg: &SensorConfig) -> Result<Self> {
+        cfg.validate()?;
+        if model.sensors().len() != SENSOR_COUNT {
+            return Err(Error::Invalid {
+                field: "model sensors".into(),
+                reason: format!("need {SENSOR_COUNT}"),
+            });
+        }
+        Ok(SensorModel {
+            cfg: cfg.clone(),
+            arm: model
+                .sensors()
+                .iter()
+                .map(|s| s.channel.map(|c| (c.side, c.part)))
+                .collect(),
+            left_dofs: model.arm_dofs(Side::Left),
+            right_dofs: model.arm_dofs(Side::Right),
+            dof: model.dof(),
+            filtered: [0.0; SENSOR_COUNT],
+        })
+    }
+
+    pub fn config(&self) -> &SensorConfig {
+        &self.cfg
+    }
+
+    /// Forget the foam state (all pads relaxed).
+    pub fn reset(&mut self) {
+        self.filtered = [0.0; SENSOR_COUNT];
+    }
+
+    /// Self-deformation reading (N) of every pad at joint angles `q` (rad, per dof).
+    pub fn self_deformation_n(&self, q: &[f64]) -> Result<[f64; SENSOR_COUNT]> {
+        if q.len() != self.dof {
+            return Err(Error::Invalid {
+                field: "q".into(),
+                reason: format!("{} values for {} dof", q.len(), self.dof),
+            });
+        }
+        let arm_q = |dofs: &[usize; 7]| {
+            let mut a = [0.0; 7];
+            for (v, d) in a.iter_mut().zip(dofs) {
+                *v = q[*d];
+            }
+            a
+        };
+        let left = arm_q(&self.left_dofs);
+        let right = mirror_arm_q(&arm_q(&self.right_dofs));
+        let mut out = [0.0; SENSOR_COUNT];
+        for (o, a) in out.iter_mut().zip(&self.arm) {
+            let Some((side, part)) = a else { continue };
+            let angles = if *side == Side::Left { &left } else { &right };
+            for s in self.cfg.self_deformation.iter().filter(|s| s.part == *part) {
+                let flex = (angles[s.joint - 1] - s.neutral_rad).abs() - s.threshold_rad;
+                if flex > 0.0 {
+                    *o += s.n_per_rad * flex;
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// Advance the foam by one sample with the mean pad forces (N) of that sample and
+    /// return the noiseless continuous reading (N): lagged force + self-deformation.
+    pub fn update(
+        &mut self,
+        forces_n: &[f64; SENSOR_COUNT],
+        q: &[f64],
+    ) -> Result<[f64; SENSOR_COUNT]> {
+        let extra = self.self_deformation_n(q)?;
+        let tau = self.cfg.lag_time_constant_s;
+        let alpha = if tau > 0.0 {
+            1.0 - (-self.cfg.sample_dt_s / tau).exp()
+        } else {
+            1.0
+        };
+        let mut out = [0.0; SENSOR_COUNT];
+        for i in 0..SENSOR_COUNT {
+            let f = if forces_n[i].is_finite() {
+                forces_n[i].max(0.0)
+            } else {
+                0.0
+            };
+            self.filtered[i] += alpha * (f - self.filtered[i]);
+            out[i] = self.filtered[i] + extra[i];
+        }
+        Ok(out)
+    }
+
+    /// Noise and 8-bit A/D of continuous readings (N) → raw counts.
+    pub fn quantise<R: Rng + ?Sized>(
+        &self,
+        reading_n: &[f64; SENSOR_COUNT],
+        rng: &mut R,
+    ) -> [u8; SENSOR_COUNT] {
+        let mut out = [0u8; SENSOR_COUNT];
+        for (o, f) in out.iter_mut().zip(reading_n) {
+            let z: f64 = StandardNormal.sample(rng);
+            let counts = ((f + self.cfg.noise_sd_n * z) / self.cfg.gain_n_per_count).round();
+            *o = counts.clamp(0.0, RAW_MAX as f64) as u8;
+        }
+        out
+    }
+
+    /// One sample: [`SensorModel::update`] then [`SensorModel::quantise`].
+    pub fn read<R: Rng + ?Sized>(
+        &mut self,
+        forces_n: &[f64; SENSOR_COUNT],
+        q: &[f64],
+        rng: &mut R,
+    ) -> Result<[u8; SENSOR_COUNT]> {
+        let r = self.update(forces_n, q)?;
+        Ok(self.quantise(&r, rng))
+    }
+
+    /// Raw counts → newtons.
+    pub fn counts_to_n(&self, raw: u8) -> f64 {
+        raw as f64 * self.cfg.gain_n_per_count
+    }
+}

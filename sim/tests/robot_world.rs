@@ -1,0 +1,209 @@
+//! Physics oracles of the robot world: holding a pose, m·g on a pad, no contact → no force,
+//! harder motors → larger force.
+
+use nalgebra::Vector3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rapier3d::prelude::*;
+use robots::{RobotModel, Side, mirror_arm_q};
+use sim::convert::iso_to_rapier;
+use sim::robot::{RobotWorld, SimConfig};
+use sim::sensor::{SensorConfig, SensorModel};
+
+fn embrace_q(model: &RobotModel) -> Vec<f64> {
+    let mut q = model.rest_q();
+    let right = mirror_arm_q(&robots::EMBRACE_LEFT);
+    for i in 0..7 {
+        q[model.arm_dofs(Side::Left)[i]] = robots::EMBRACE_LEFT[i];
+        q[model.arm_dofs(Side::Right)[i]] = right[i];
+    }
+    q
+}
+
+#[test]
+fn holds_rest_pose_without_contact_and_reads_nothing() {
+    let model = RobotModel::builtin().unwrap();
+    let mut w = RobotWorld::new(&model, &SimConfig::default()).unwrap();
+    let rest = model.rest_q();
+    let mut max_force: f64 = 0.0;
+    for _ in 0..240 {
+        w.step();
+        max_force = w.pad_forces_n().iter().fold(max_force, |a, f| a.max(*f));
+    }
+    let q = w.q();
+    for d in 0..model.dof() {
+        assert!(
+            (q[d] - rest[d]).abs() < 1e-3,
+            "dof {d}: {} vs {}",
+            q[d],
+            rest[d]
+        );
+    }
+    assert_eq!(max_force, 0.0, "a pad read force without any contact");
+    // Simulated link poses agree with the model's FK.
+    let fk = model.link_poses(&q).unwrap();
+    for (i, (a, b)) in w.link_poses().iter().zip(&fk).enumerate() {
+        assert!(
+            (a.translation.vector - b.translation.vector).norm() < 1e-3,
+            "{}: {} vs {}",
+            model.links()[i].name,
+            a.translation.vector,
+            b.translation.vector
+        );
+    }
+    assert!((w.time_s() - 1.0).abs() < 1e-9);
+}
+
+/// Box of mass m placed on an upward-facing hand pad (embrace pose). Oracle: the pad's
+/// normal force is m·g·(n·z) — the pad normal's vertical share — within 2 %, both from
+/// the solver (mean over 0.5 s) and after the foam lag (before quantisation).
+#[test]
+fn mass_resting_on_a_pad_reads_m_g() {
+    let model = RobotModel::builtin().unwrap();
+    let q = embrace_q(&model);
+    let idx = model
+        .sensors()
+        .iter()
+        .position(|s| s.name == "left_hand_1")
+        .unwrap();
+    for m in [0.5, 2.0] {
+        let mut w = RobotWorld::with_q(&model, &SimConfig::default(), &q).unwrap();
+        let pose = model.sensor_poses(&q).unwrap()[idx];
+        let pad = &model.sensors()[idx];
+        let mut iso = pose;
+        iso.translation.vector =
+            (pose * nalgebra::Point3::new(0.0, 0.0, pad.half_extents.z + 0.02 + 0.001)).coords;
+        let body = w.physics.bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .pose(iso_to_rapier(&iso))
+                .build(),
+        );
+        let col = ColliderBuilder::cuboid(0.04, 0.04, 0.02)
+            .mass(m as f32)
+            .friction(0.8)
+            .collision_groups(sim::conventions::prop_groups())
+            .build();
+        w.physics
+            .colliders
+            .insert_with_parent(col, body, &mut w.physics.bodies);
+        let mut sensors = SensorModel::new(&model, &SensorConfig::default()).unwrap();
+        let mut solver = Vec::new();
+        let mut lagged = Vec::new();
+        for k in 0..360 {
+            w.step();
+            if (k + 1) % 8 == 0 {
+                let mean = w.take_mean_pad_forces();
+                let r = sensors.update(&mean, &w.q()).unwrap();
+                if k >= 240 {
+                    solver.push(mean[idx]);
+                    lagged.push(r[idx]);
+                }
+            }
+        }
+        let pose_now = model.sensor_poses(&w.q()).unwrap()[idx];
+        let nz = (pose_now.rotation * Vector3::z()).z;
+        let want = m * 9.81 * nz;
+        let avg = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let (fs, fl) = (avg(&solver), avg(&lagged));
+        assert!(nz > 0.95, "pad not facing up: n_z = {nz}");
+        assert!(
+            (fs - want).abs() < 0.02 * want,
+            "m = {m}: solver {fs} N vs m·g·n_z {want} N"
+        );
+        // The lagged reading adds the wrist's documented self-deformation term.
+        let extra = sensors.self_deformation_n(&w.q()).unwrap()[idx];
+        assert!(
+            (fl - extra - want).abs() < 0.02 * want,
+            "m = {m}: lagged {fl} N − {extra} N vs {want} N"
+        );
+        assert!(
+            w.foam_force_n() < 1e-6,
+            "load leaked to the foam: {} N",
+            w.foam_force_n()
+        );
+    }
+}
+
+/// No contact: the raw readings stay at the noise floor (noise 0.15 N = 0.5 count sd).
+#[test]
+fn no_contact_reads_only_the_noise_floor() {
+    let model = RobotModel::builtin().unwrap();
+    let mut w = RobotWorld::new(&model, &SimConfig::default()).unwrap();
+    let mut sensors = SensorModel::new(&model, &SensorConfig::default()).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut max_raw = 0;
+    for _ in 0..30 {
+        for _ in 0..8 {
+            w.step();
+        }
+        let f = w.take_mean_pad_forces();
+        assert!(f.iter().all(|v| *v == 0.0));
+        let raw = sensors.read(&f, &w.q(), &mut rng).unwrap();
+        max_raw = max_raw.max(*raw.iter().max().unwrap());
+    }
+    assert!(max_raw <= 2, "noise floor reached {max_raw} counts");
+}
+
+/// The left arm swings forward (j1) into a fixed block in front of a forearm pad.
+/// More motor torque → more force on the arm's pads, strictly increasing.
+#[test]
+fn force_rises_with_motor_torque() {
+    let model = RobotModel::builtin().unwrap();
+    let rest = model.rest_q();
+    let idx = model
+        .sensors()
+        .iter()
+        .position(|s| s.name == "left_forearm_distal_3")
+        .unwrap();
+    let pose = model.sensor_poses(&rest).unwrap()[idx];
+    let pad = &model.sensors()[idx];
+    let n = pose.rotation * Vector3::z();
+    assert!(n.x > 0.9, "pad should face forward, n = {n}");
+    let mut forces = Vec::new();
+    for scale in [0.05, 0.1, 0.2, 0.4] {
+        let cfg = SimConfig {
+            torque_scale: scale,
+            ..SimConfig::default()
+        };
+        let mut w = RobotWorld::new(&model, &cfg).unwrap();
+        let mut iso = pose;
+        iso.translation.vector =
+            (pose * nalgebra::Point3::new(0.0, 0.0, pad.half_extents.z + 0.002 + 0.05)).coords;
+        let block = w
+            .physics
+            .bodies
+            .insert(RigidBodyBuilder::fixed().pose(iso_to_rapier(&iso)).build());
+        let col = ColliderBuilder::cuboid(0.15, 0.15, 0.05)
+            .collision_groups(sim::conventions::prop_groups())
+            .build();
+        w.physics
+            .colliders
+            .insert_with_parent(col, block, &mut w.physics.bodies);
+        let mut t = rest.clone();
+        t[model.arm_dofs(Side::Left)[0]] -= 0.6; // swing forward, well past the block
+        w.set_dof_targets(&t).unwrap();
+        let left: Vec<usize> = (0..model.sensors().len())
+            .filter(|i| {
+                model.sensors()[*i]
+                    .channel
+                    .is_some_and(|c| c.side == Side::Left)
+            })
+            .collect();
+        let mut sum = 0.0;
+        for k in 0..360 {
+            w.step();
+            if k >= 240 {
+                let f = w.pad_forces_n();
+                sum += left.iter().map(|i| f[*i]).sum::<f64>();
+            }
+        }
+        forces.push(sum / 120.0);
+    }
+    for p in forces.windows(2) {
+        assert!(
+            p[1] > p[0] * 1.3,
+            "force did not rise with torque: {forces:?}"
+        );
+    }
+    assert!(forces[0] > 1.0, "no pressing force at all: {forces:?}");
+}
