@@ -3,9 +3,11 @@
 //! With anomalies A = X − x̄1ᵀ (n × E), observation anomalies HA = HX − h̄1ᵀ (m × E) and
 //! innovations D = y1ᵀ + ε − HX (ε_j ~ N(0, R), centred over the members), the update is
 //! X ← X + A · HAᵀ S⁻¹ D / (E − 1),  S = HA HAᵀ / (E − 1) + R.
-//! The state covariance is never formed. S⁻¹D is solved as an m × m Cholesky system when
-//! m ≤ E, otherwise through Woodbury in E × E form, S⁻¹ = R⁻¹ − R⁻¹HA((E−1)I + HAᵀR⁻¹HA)⁻¹HAᵀR⁻¹.
-//! The final product costs O(n·E·min(E, 2m)): A (HAᵀ Z) when 2m ≥ E, else (A HAᵀ) Z.
+//! The state covariance is never formed. With L the Cholesky factor of the small SPD system
+//! (S itself, m × m, when m ≤ E; otherwise Woodbury's E × E matrix
+//! M = (E−1)I + HAᵀR⁻¹HA, using HAᵀS⁻¹D = (E−1)M⁻¹HAᵀR⁻¹D), L⁻¹ is formed once and every
+//! further step is a matrix product. The final product costs O(n·E·min(E, 2m)):
+//! A (HAᵀS⁻¹D) when 2m ≥ E, else (A HAᵀ)(S⁻¹D).
 //! Stable for n ≫ E (the update stays in the span of the anomalies).
 
 use nalgebra::{DMatrix, DVector};
@@ -32,32 +34,74 @@ fn subtract_mean(m: &DMatrix<f64>) -> DMatrix<f64> {
     a
 }
 
-/// S⁻¹D for S = HA HAᵀ/(E−1) + diag(r).
-fn solve_innovation(ha: &DMatrix<f64>, r: &[f64], d: &DMatrix<f64>) -> Result<DMatrix<f64>> {
+/// Inverse of a lower-triangular matrix by forward substitution (m³/6 multiply-adds);
+/// with it the solves below become matrix products, which run far faster than
+/// column-by-column triangular solves.
+fn lower_inverse(l: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = l.nrows();
+    let mut x = DMatrix::zeros(n, n);
+    for j in 0..n {
+        x[(j, j)] = 1.0 / l[(j, j)];
+        for i in j + 1..n {
+            let mut s = 0.0;
+            for k in j..i {
+                s += l[(i, k)] * x[(k, j)];
+            }
+            x[(i, j)] = -s / l[(i, i)];
+        }
+    }
+    x
+}
+
+/// Cholesky factor L⁻¹ of an SPD matrix (so the matrix inverse is L⁻ᵀL⁻¹).
+fn chol_inverse_factor(s: DMatrix<f64>) -> Result<DMatrix<f64>> {
+    let chol = s
+        .cholesky()
+        .ok_or_else(|| Error::Numerical("innovation covariance is not positive definite".into()))?;
+    Ok(lower_inverse(&chol.l()))
+}
+
+/// The two ways to apply the gain: V = HAᵀ S⁻¹ D (E × E) or Z = S⁻¹ D (m × E).
+pub(crate) enum Gain {
+    /// X += A V / (E − 1).
+    Ensemble(DMatrix<f64>),
+    /// X += (A HAᵀ) Z / (E − 1).
+    Observation(DMatrix<f64>),
+}
+
+/// Computes the gain product for S = HA HAᵀ/(E−1) + diag(r), choosing the cheaper form.
+pub(crate) fn gain(ha: &DMatrix<f64>, r: &[f64], d: &DMatrix<f64>) -> Result<Gain> {
     let (m, e) = ha.shape();
     let scale = 1.0 / (e as f64 - 1.0);
-    let fail = || Error::Numerical("innovation covariance is not positive definite".into());
     if m <= e {
         let mut s = ha * ha.transpose() * scale;
         for (i, ri) in r.iter().enumerate() {
             s[(i, i)] += ri;
         }
-        let chol = s.cholesky().ok_or_else(fail)?;
-        Ok(chol.solve(d))
+        let li = chol_inverse_factor(s)?;
+        let g2 = &li * d;
+        if 2 * m < e {
+            Ok(Gain::Observation(li.transpose() * g2))
+        } else {
+            let g1 = &li * ha;
+            Ok(Gain::Ensemble(g1.transpose() * g2))
+        }
     } else {
+        // Woodbury: HAᵀS⁻¹D = (E−1) M⁻¹ HAᵀR⁻¹D with M = (E−1)I + HAᵀR⁻¹HA.
         let mut rinv_ha = ha.clone();
         let mut rinv_d = d.clone();
         for (i, ri) in r.iter().enumerate() {
             rinv_ha.row_mut(i).scale_mut(1.0 / ri);
             rinv_d.row_mut(i).scale_mut(1.0 / ri);
         }
-        let mut mm = ha.tr_mul(&rinv_ha);
+        let hat = ha.transpose();
+        let mut mm = &hat * &rinv_ha;
         for i in 0..e {
             mm[(i, i)] += e as f64 - 1.0;
         }
-        let chol = mm.cholesky().ok_or_else(fail)?;
-        let inner = chol.solve(&ha.tr_mul(&rinv_d));
-        Ok(rinv_d - rinv_ha * inner)
+        let li = chol_inverse_factor(mm)?;
+        let q = &li * (&hat * &rinv_d);
+        Ok(Gain::Ensemble(li.transpose() * q * (e as f64 - 1.0)))
     }
 }
 
@@ -106,15 +150,15 @@ pub fn ensemble_update<R: Rng + ?Sized>(
             d[(i, j)] += y[i] - mean - hx[(i, j)];
         }
     }
-    let z = solve_innovation(&ha, r, &d)?;
+    let g = gain(&ha, r, &d)?;
     let a = subtract_mean(x);
     let scale = 1.0 / (e as f64 - 1.0);
-    if 2 * m < e {
-        let k = &a * ha.transpose();
-        x.gemm(scale, &k, &z, 1.0);
-    } else {
-        let w = ha.tr_mul(&z);
-        x.gemm(scale, &a, &w, 1.0);
+    match g {
+        Gain::Observation(z) => {
+            let k = &a * ha.transpose();
+            x.gemm(scale, &k, &z, 1.0);
+        }
+        Gain::Ensemble(v) => x.gemm(scale, &a, &v, 1.0),
     }
     Ok(())
 }
@@ -123,10 +167,10 @@ pub fn ensemble_update<R: Rng + ?Sized>(
 mod tests {
     use super::*;
 
-    /// Both branches of `solve_innovation` equal a dense solve of S z = d.
+    /// Every branch of `gain` equals the dense HAᵀ S⁻¹ D (or S⁻¹ D).
     #[test]
-    fn innovation_solve_branches_match_dense() {
-        for (m, e) in [(3, 6), (9, 4)] {
+    fn gain_branches_match_dense() {
+        for (m, e) in [(2, 6), (3, 6), (9, 4)] {
             let ha = DMatrix::from_fn(m, e, |i, j| ((i * 7 + j * 3) as f64 * 0.37).sin());
             let ha = subtract_mean(&ha);
             let d = DMatrix::from_fn(m, e, |i, j| ((i + 2 * j) as f64 * 0.11).cos());
@@ -135,9 +179,24 @@ mod tests {
             for i in 0..m {
                 s[(i, i)] += r[i];
             }
-            let dense = s.lu().solve(&d).unwrap();
-            let z = solve_innovation(&ha, &r, &d).unwrap();
-            assert!((z - dense).norm() < 1e-9, "m = {m}, E = {e}");
+            let z = s.lu().solve(&d).unwrap();
+            match gain(&ha, &r, &d).unwrap() {
+                Gain::Observation(g) => {
+                    assert!(2 * m < e);
+                    assert!((g - z).norm() < 1e-9, "m = {m}, E = {e}");
+                }
+                Gain::Ensemble(v) => {
+                    assert!(2 * m >= e);
+                    assert!((v - ha.transpose() * z).norm() < 1e-9, "m = {m}, E = {e}");
+                }
+            }
         }
+    }
+
+    #[test]
+    fn lower_inverse_is_inverse() {
+        let l = DMatrix::from_fn(5, 5, |i, j| if j > i { 0.0 } else { 1.0 + (i * 3 + j) as f64 * 0.1 });
+        let x = lower_inverse(&l);
+        assert!((&l * x - DMatrix::identity(5, 5)).norm() < 1e-12);
     }
 }

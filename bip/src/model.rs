@@ -95,6 +95,12 @@ impl BipConfig {
     /// Trains a model on `data` (see the crate docs for the pipeline).
     pub fn fit(&self, data: &Dataset) -> Result<Model> {
         self.validate()?;
+        if data.len() < 2 {
+            return Err(data_err(format!(
+                "an ensemble needs at least 2 demonstrations, got {}",
+                data.len()
+            )));
+        }
         let raw = data.layout();
         let uniform = GaussianBasis::uniform(self.basis_count, self.basis_variance, self.basis_max_centre);
         let (features, layout, mifs) = self.feature_map(data, &uniform)?;
