@@ -86,12 +86,22 @@ pub const RESPONSE_REFERENCE_N: f64 = 100.0;
 pub const ARM_STOP_FORCE_N: f64 = 10.0;
 /// Chest gap at which the no-contact hug stops walking (m).
 pub const NO_CONTACT_GAP_M: f64 = 0.12;
+/// Chest gap below which the partner does not step on before the arms are up (m).
+pub const ARMS_UP_GAP_M: f64 = 0.25;
+/// Chest gap below which the approach slows down (m), and the fraction of the walking
+/// speed left at arrival.
+pub const SLOWDOWN_GAP_M: f64 = 0.3;
+pub const ARRIVAL_SPEED_FRACTION: f64 = 0.3;
 /// Longest approach (m): a partner who finds nothing stops here and hugs the air.
 pub const MAX_WALK_M: f64 = 3.0;
 /// Torso drive force limit while walking or standing, per kg of body mass (N/kg).
 pub const WALK_FORCE_N_PER_KG: f64 = 3.0;
 /// How far ahead of the contact point the torso may lean while pressing (m).
 const PRESS_REACH_M: f64 = 0.15;
+/// Wrap speed, relative to the free wrap, of an arm near or touching the robot.
+const NEAR_WRAP_RATE: f64 = 0.25;
+/// The no-contact embrace closes this many times slower than a hug's wrap.
+const NO_CONTACT_WRAP_SLOWDOWN: f64 = 2.0;
 /// Opening rate of the no-contact reflex while an arm touches (rad/s).
 const REFLEX_RATE: f64 = 1.5;
 
@@ -117,20 +127,15 @@ fn flexion_for(wrap: WrapStyle) -> (f64, f64) {
     }
 }
 
-/// Arms up and open, ready to embrace.
+/// Arms up and wide open, ready to embrace.
 fn raised(wrap: WrapStyle) -> [f64; 3] {
-    [flexion_for(wrap).0, -0.5, 0.3]
+    [flexion_for(wrap).0, -0.7, 0.3]
 }
 
 /// A tight embrace target, well inside any robot: blocked arms press with the torque
 /// limit, which is what makes the squeeze a physical force.
 fn wrapped(wrap: WrapStyle) -> [f64; 3] {
     [flexion_for(wrap).1, 0.9, 2.0]
-}
-
-/// A wide embrace for hugging without contact.
-fn wide(wrap: WrapStyle) -> [f64; 3] {
-    [flexion_for(wrap).0, -0.45, 0.9]
 }
 
 /// A synthetic partner acting in a physics world.
@@ -150,6 +155,9 @@ pub struct Partner {
     squeeze: f64,
     arm_from: [[f64; 3]; 2],
     openness: [f64; 2],
+    frozen: [Option<[f64; 3]>; 2],
+    wrap_progress: [f64; 2],
+    arm_from_wrap: [[f64; 3]; 2],
     paused_once: bool,
     command: ArmCommand,
 }
@@ -178,6 +186,9 @@ impl Partner {
             release_walked_m: 0.0,
             arm_from: [REST; 2],
             openness: [0.0; 2],
+            frozen: [None; 2],
+            wrap_progress: [0.0; 2],
+            arm_from_wrap: [REST; 2],
             paused_once: false,
             command: ArmCommand::default(),
         };
@@ -288,9 +299,13 @@ impl Partner {
                 }
             }
             Phase::Approaching => {
+                // Arms rise after the habitual delay, or earlier when the robot is
+                // close enough that they would not be up in time.
+                let gap = obs.chest_gap_m.unwrap_or(f64::INFINITY);
+                let raise_gap = p.walk_speed_m_s * p.arm_raise_duration_s + ARMS_UP_GAP_M;
                 if let Some(w0) = self.truth.walk_start_s
                     && self.truth.arm_raise_start_s.is_none()
-                    && t >= w0 + p.arm_raise_delay_s
+                    && (t >= w0 + p.arm_raise_delay_s || gap <= raise_gap)
                 {
                     self.truth.arm_raise_start_s = Some(t);
                 }
@@ -308,12 +323,13 @@ impl Partner {
                     self.contact_walked_m = Some(walked);
                     self.start_wrap(t);
                 } else if touching || gap_reached || walked >= MAX_WALK_M - 1e-3 {
-                    // Stop where we are (backing off a little if touching).
-                    self.drive_target_m = walked - if touching { 0.03 } else { 0.0 };
+                    // Stop (backing off a little if touching).
+                    self.drive_target_m =
+                        self.body.stopping_point(walked, p.walk_speed_m_s) - if touching { 0.05 } else { 0.0 };
                     self.start_wrap(t);
                 } else if p.behaviour == Behaviour::DelayAfterRaisingArms && raised_now && !self.paused_once {
                     self.paused_once = true;
-                    self.drive_target_m = walked;
+                    self.drive_target_m = self.body.stopping_point(walked, p.walk_speed_m_s);
                     self.enter(Phase::PausedArmsRaised, t);
                 }
             }
@@ -331,7 +347,17 @@ impl Partner {
                 }
             }
             Phase::Wrapping => {
-                if since >= p.wrap_duration_s {
+                // Squeeze once both arms have closed (blocked by the robot, or the
+                // embrace complete); give up waiting after three wrap durations.
+                let closed = |k: usize| {
+                    self.wrap_progress[k] >= 1.0 || obs.arm_force_n([Side::Right, Side::Left][k]) > ARM_STOP_FORCE_N
+                };
+                let done = if no_contact {
+                    since >= NO_CONTACT_WRAP_SLOWDOWN * p.wrap_duration_s
+                } else {
+                    (since >= p.wrap_duration_s && closed(0) && closed(1)) || since >= 3.0 * p.wrap_duration_s
+                };
+                if done {
                     self.truth.squeeze_start_s = Some(t);
                     self.enter(Phase::Holding, t);
                 }
@@ -380,8 +406,17 @@ impl Partner {
         let since = t - self.phase_start_s;
         match self.phase {
             Phase::Approaching => {
-                self.drive_target_m = (self.drive_target_m + p.walk_speed_m_s * dt).min(MAX_WALK_M);
-                self.body.set_drive(world, self.drive_target_m, p.walk_speed_m_s, walk_force);
+                // Nobody walks into the robot with the arms still down: hold the
+                // step until they are up.
+                let arms_up = self.truth.arm_raise_end_s.is_some();
+                let near = obs.chest_gap_m.is_some_and(|g| g <= ARMS_UP_GAP_M);
+                // Slow down over the last steps, as people do before an embrace.
+                let slow = obs
+                    .chest_gap_m
+                    .map_or(1.0, |g| (g / SLOWDOWN_GAP_M).clamp(ARRIVAL_SPEED_FRACTION, 1.0));
+                let v = if arms_up || !near { p.walk_speed_m_s * slow } else { 0.0 };
+                self.drive_target_m = (self.drive_target_m + v * dt).min(MAX_WALK_M);
+                self.body.set_drive(world, self.drive_target_m, v, walk_force);
             }
             Phase::Wrapping | Phase::Holding if self.contact_walked_m.is_some() => {
                 let c = self.contact_walked_m.unwrap_or(walked);
@@ -398,6 +433,7 @@ impl Partner {
         }
 
         // --- arms ---
+        let measured = self.arm_angles(world);
         let mut targets = [REST; 2];
         let mut levels = [POSTURE_TORQUE; 2];
         for (k, side) in [Side::Right, Side::Left].into_iter().enumerate() {
@@ -411,24 +447,39 @@ impl Partner {
                     (lerp3(REST, raised(wrap), s), POSTURE_TORQUE)
                 }
                 Phase::Wrapping | Phase::Holding => {
-                    let s = if self.phase == Phase::Wrapping {
-                        smoothstep(since / p.wrap_duration_s)
-                    } else {
-                        1.0
-                    };
                     if no_contact {
+                        // Close slowly; freeze an arm where it is once it comes near
+                        // the robot, and open it further on any touch.
+                        if obs.arm_near_robot[k] && self.frozen[k].is_none() {
+                            self.frozen[k] = Some(measured[k]);
+                        }
                         if obs.arm_force_n(side) > CONTACT_THRESHOLD_N {
                             self.openness[k] = (self.openness[k] + REFLEX_RATE * dt).min(1.0);
                         }
-                        let mut w = wide(wrap);
+                        let s_slow = smoothstep(since / (NO_CONTACT_WRAP_SLOWDOWN * p.wrap_duration_s));
+                        let mut w = self.frozen[k].unwrap_or_else(|| {
+                            let s = if self.phase == Phase::Wrapping { s_slow } else { 1.0 };
+                            lerp3(self.arm_from[k], wrapped(wrap), s)
+                        });
                         w[ADDUCTION] -= self.openness[k];
                         w[ELBOW] = (w[ELBOW] - 0.5 * self.openness[k]).max(0.0);
-                        (lerp3(self.arm_from[k], w, s), WRAP_TORQUE)
-                    } else if self.phase == Phase::Holding {
-                        let ramp = smoothstep(since / SQUEEZE_RAMP_S);
-                        (wrapped(wrap), WRAP_TORQUE + (self.squeeze - WRAP_TORQUE) * ramp)
+                        (w, WRAP_TORQUE)
                     } else {
-                        (lerp3(self.arm_from[k], wrapped(wrap), s), WRAP_TORQUE)
+                        // Close gently once the robot is near: the wrap slows to a
+                        // quarter so the arms meet the robot at a hug's speed.
+                        let rate = if obs.arm_approaching_robot[k] || obs.arm_force_n(side) > CONTACT_THRESHOLD_N {
+                            NEAR_WRAP_RATE
+                        } else {
+                            1.0
+                        };
+                        self.wrap_progress[k] = (self.wrap_progress[k] + rate * dt / p.wrap_duration_s).min(1.0);
+                        let target = lerp3(self.arm_from_wrap[k], wrapped(wrap), smoothstep(self.wrap_progress[k]));
+                        if self.phase == Phase::Holding {
+                            let ramp = smoothstep(since / SQUEEZE_RAMP_S);
+                            (target, WRAP_TORQUE + (self.squeeze - WRAP_TORQUE) * ramp)
+                        } else {
+                            (target, WRAP_TORQUE)
+                        }
                     }
                 }
                 Phase::Releasing => {
@@ -455,6 +506,7 @@ impl Partner {
         }
         self.truth.wrap_start_s = Some(t);
         self.enter(Phase::Wrapping, t);
+        self.arm_from_wrap = self.arm_from;
     }
 
     fn command_arms(&mut self, world: &mut PhysicsWorld, targets: [[f64; 3]; 2], levels: [f64; 2]) {

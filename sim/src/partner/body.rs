@@ -57,8 +57,15 @@ const ARM_KD: [f64; 3] = [20.0, 20.0, 5.0];
 const ARM_LIMITS: [[f64; 2]; 3] = [[-0.6, 2.9], [-1.2, 1.5], [0.0, 2.6]];
 
 /// Torso drive: natural frequency (Hz) and damping ratio of the pelvis servo.
-const DRIVE_HZ: f64 = 1.2;
+const DRIVE_HZ: f64 = 2.0;
 const DRIVE_ZETA: f64 = 1.0;
+
+/// Mass of the torso's surface shell (kg), its spring stiffness (N/m), damping
+/// ratio and travel (m): soft tissue compressing ~3 mm under a 100 N hug.
+const SHELL_MASS_KG: f64 = 1.0;
+const SHELL_STIFFNESS_N_M: f64 = 30_000.0;
+const SHELL_DAMPING_RATIO: f64 = 1.0;
+const SHELL_TRAVEL_M: f64 = 0.015;
 
 /// Which part of the body a collider or pose belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -171,21 +178,28 @@ impl PartnerBody {
         let torso = world.insert_body(
             RigidBodyBuilder::dynamic()
                 .pose(iso_to_rapier(&torso_world))
-                .additional_mass(g.legs_mass_kg as f32)
+                .additional_mass((g.legs_mass_kg + g.trunk_mass_kg - SHELL_MASS_KG) as f32)
                 .can_sleep(false),
         );
         let [hx, hy, hz] = g.torso_half_extents_m;
         let r = g.torso_corner_radius_m;
         let mut colliders = Vec::new();
+        // The trunk's mass rides on the torso body; its surface is a light shell on a
+        // stiff, damped spring along the forward axis (soft tissue), so that walking
+        // into the robot loads it over tens of milliseconds instead of one step.
+        let shell = world.insert_body(
+            RigidBodyBuilder::dynamic().pose(iso_to_rapier(&torso_world)).can_sleep(false),
+        );
         let c = world.insert_collider(
             ColliderBuilder::round_cuboid((hx - r) as f32, (hy - r) as f32, (hz - r) as f32, r as f32)
                 .translation(Vec3::new(0.0, 0.0, (g.torso_centre_height_m - g.hip_height_m) as f32))
-                .mass(g.trunk_mass_kg as f32)
+                .mass(SHELL_MASS_KG as f32)
                 .friction(0.6)
                 .collision_groups(groups),
-            Some(torso),
+            Some(shell),
         );
         colliders.push((c, SegmentKind::Torso));
+
         let c = world.insert_collider(
             ColliderBuilder::ball(g.head_radius_m as f32)
                 .translation(Vec3::new(0.0, 0.0, (g.head_centre_height_m - g.hip_height_m) as f32))
@@ -212,6 +226,18 @@ impl PartnerBody {
                 field: "partner".into(),
                 reason: "rapier refused the torso drive joint".into(),
             })?;
+
+        let shell_damping = 2.0 * SHELL_DAMPING_RATIO * (SHELL_STIFFNESS_N_M * SHELL_MASS_KG).sqrt();
+        let shell_joint = GenericJointBuilder::new(JointAxesMask::LOCKED_PRISMATIC_AXES)
+            .limits(JointAxis::LinX, [-SHELL_TRAVEL_M as f32, SHELL_TRAVEL_M as f32])
+            .motor_model(JointAxis::LinX, MotorModel::ForceBased)
+            .motor_position(JointAxis::LinX, 0.0, SHELL_STIFFNESS_N_M as f32, shell_damping as f32)
+            .motor_max_force(JointAxis::LinX, f32::MAX)
+            .build();
+        world.insert_multibody_joint(torso, shell, shell_joint).ok_or_else(|| Error::Invalid {
+            field: "partner".into(),
+            reason: "rapier refused the torso shell joint".into(),
+        })?;
 
         let max_torque_nm = REFERENCE_MAX_TORQUE_NM.map(|t| t * scale);
         let mut arms = Vec::with_capacity(2);
@@ -360,6 +386,13 @@ impl PartnerBody {
     /// Distance walked forward from the anchor (m), the drive joint's coordinate.
     pub fn walked_m(&self, world: &PhysicsWorld) -> f64 {
         link_coord(world, self.drive, 0)
+    }
+
+    /// Where the torso drive comes to rest, without overshoot, when the partner
+    /// walking at `speed_m_s` stops at `walked_m`: a critically damped servo with
+    /// initial velocity v settles monotonically onto a target v/ω ahead.
+    pub fn stopping_point(&self, walked_m: f64, speed_m_s: f64) -> f64 {
+        walked_m + speed_m_s / (2.0 * std::f64::consts::PI * DRIVE_HZ)
     }
 
     /// Commands the torso drive: target distance along the forward axis (m), target

@@ -13,6 +13,10 @@ use crate::convert::{point_to_rapier, vec_from_rapier, vec_to_rapier};
 /// Total partner–robot normal force above which the two count as touching (N).
 /// Speculative contacts carry zero impulse; solver jitter stays well below this.
 pub const CONTACT_THRESHOLD_N: f64 = 1.0;
+/// Clearance below which an arm counts as near the robot (m).
+pub const NEAR_MARGIN_M: f64 = 0.04;
+/// Clearance below which an arm counts as approaching the robot (m).
+pub const APPROACH_MARGIN_M: f64 = 0.15;
 
 /// One tick's perception. `Default` is "nothing sensed" (no contact, nothing ahead).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -33,6 +37,12 @@ pub struct Observation {
     /// Free distance from the chest front to the robot straight ahead (m), if any
     /// robot collider lies within 5 m.
     pub chest_gap_m: Option<f64>,
+    /// Whether any part of the right / left arm is within [`NEAR_MARGIN_M`] of a
+    /// robot collider (what the partner sees of its arms' clearance).
+    pub arm_near_robot: [bool; 2],
+    /// Whether any part of the right / left arm is within [`APPROACH_MARGIN_M`] of
+    /// a robot collider (the arm is about to meet the robot).
+    pub arm_approaching_robot: [bool; 2],
 }
 
 impl Observation {
@@ -93,8 +103,29 @@ impl Observation {
             }
         }
         obs.chest_gap_m = chest_gap(world, body, &forward);
+        obs.arm_near_robot = arm_near(world, body, NEAR_MARGIN_M);
+        obs.arm_approaching_robot = arm_near(world, body, APPROACH_MARGIN_M);
         obs
     }
+}
+
+/// Whether each arm (right, left) has a segment within the margin of the robot:
+/// the segment capsules, inflated by the margin, intersected with ROBOT colliders.
+fn arm_near(world: &PhysicsWorld, body: &PartnerBody, margin_m: f64) -> [bool; 2] {
+    let filter = QueryFilter::default()
+        .groups(InteractionGroups::new(PARTNER, ROBOT, InteractionTestMode::And));
+    let mut near = [false; 2];
+    for &(handle, kind) in body.colliders() {
+        let Some(k) = kind.side().map(|s| if s == Side::Right { 0 } else { 1 }) else { continue };
+        if near[k] {
+            continue;
+        }
+        let Some(c) = world.colliders.get(handle) else { continue };
+        let Some(cap) = c.shape().as_capsule() else { continue };
+        let inflated = Capsule::new(cap.segment.a, cap.segment.b, cap.radius + margin_m as f32);
+        near[k] = world.intersect_shape(*c.position(), &inflated, filter).next().is_some();
+    }
+    near
 }
 
 /// Shortest robot distance ahead of the chest front, over three rays (upper chest,

@@ -222,7 +222,7 @@ impl Population {
         let start = u(0.2, 1.5);
         let raise_delay = u(0.3, 1.5);
         let raise_dur = u(0.6, 1.4);
-        let wrap_dur = u(0.5, 1.2);
+        let wrap_dur = u(0.8, 1.6);
         let under = u(0.0, 1.0) < 0.7;
         let strength = u(0.2, 0.6);
         let press = u(10.0, 40.0);

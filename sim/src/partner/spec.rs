@@ -125,7 +125,7 @@ impl Default for Habits {
             start_delay_s: 0.5,
             arm_raise_delay_s: 1.0,
             arm_raise_duration_s: 1.0,
-            wrap_duration_s: 0.8,
+            wrap_duration_s: 1.2,
             wrap: WrapStyle::Under,
             squeeze_strength: 0.35,
             chest_press_n: 25.0,

@@ -1,0 +1,215 @@
+//! Partner physics against a fixed box robot: stops at contact, presses, squeezes
+//! with a physical torque limit, feels and answers a robot's squeeze.
+
+mod partner_common;
+
+use partner_common::*;
+use rapier3d::prelude::*;
+use sim::conventions::{DT, robot_groups};
+use sim::partner::*;
+
+fn quiet(mut spec: PartnerSpec) -> PartnerSpec {
+    spec.habits.trial_noise = 0.0;
+    spec
+}
+
+/// Runs a partner in the box world until `until` (s) or until `stop` returns true,
+/// calling `each` after every step.
+fn run(
+    world: &mut PhysicsWorld,
+    p: &mut Partner,
+    until: f64,
+    mut each: impl FnMut(&PhysicsWorld, &Partner, &Observation, f64) -> bool,
+) -> f64 {
+    let mut t = 0.0;
+    while t < until {
+        let obs = tick(world, p, t);
+        t += DT;
+        if each(world, p, &obs, t) {
+            break;
+        }
+    }
+    t
+}
+
+#[test]
+fn walks_to_the_box_stops_at_contact_and_presses_it() {
+    let (mut w, box_c) = box_world();
+    let spec = quiet(PartnerSpec::default());
+    let trial = Trial { behaviour: Behaviour::StandardHugLong, seed: 1 };
+    let mut p = Partner::spawn(&mut w, &spec, StartPose::standard(), &trial).expect("spawn");
+    let box_front = BOX_HALF[0] as f64;
+    let mut min_front = f64::INFINITY;
+    let mut hold_walked = Vec::new();
+    let mut hold_torso_force = Vec::new();
+    let mut hold_arm_force = Vec::new();
+    let mut pair_impulse = 0.0f64;
+    run(&mut w, &mut p, 7.0, |w, p, obs, _| {
+        min_front = min_front.min(p.torso_front(w).x);
+        if p.phase() == Phase::Holding {
+            hold_walked.push(p.body().walked_m(w));
+            hold_torso_force.push(obs.torso_force_n);
+            hold_arm_force.push(obs.right_arm_force_n.min(obs.left_arm_force_n));
+            let torso_c = p.body().colliders()[0].0;
+            if let Some(pair) = w.contact_pair(torso_c, box_c) {
+                pair_impulse = pair_impulse.max(pair.total_impulse_magnitude() as f64);
+            }
+        }
+        false
+    });
+    let gt = p.ground_truth();
+    assert!(gt.contact_s.is_some(), "no contact: {gt:?}");
+    assert!(hold_walked.len() > 240, "held only {} steps: {gt:?}", hold_walked.len());
+    // Stopped at the box: the chest front never went more than 2 cm into it.
+    assert!(min_front > box_front - 0.02, "chest front reached x = {min_front}");
+    // No walking during the hold: the pelvis stays within 5 mm.
+    let (lo, hi) = hold_walked.iter().fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+    assert!(hi - lo < 0.005, "pelvis moved {} m while holding", hi - lo);
+    // It presses: solver impulses on the torso–box pair and on both arms.
+    assert!(pair_impulse > 0.0, "no solver impulse between torso and box");
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    assert!(mean(&hold_torso_force) > spec.habits.chest_press_n * 0.5, "torso force {}", mean(&hold_torso_force));
+    assert!(mean(&hold_arm_force) > 5.0, "arm force {}", mean(&hold_arm_force));
+}
+
+/// Mean contact force on the arms over the last second of a 2 s hold.
+fn hold_arm_force(strength: f64) -> f64 {
+    let (mut w, _) = box_world();
+    let mut spec = quiet(PartnerSpec::default());
+    spec.habits.squeeze_strength = strength;
+    spec.habits.long_hold_s = 2.0;
+    let trial = Trial { behaviour: Behaviour::StandardHugLong, seed: 1 };
+    let mut p = Partner::spawn(&mut w, &spec, StartPose::facing_robot(1.2), &trial).expect("spawn");
+    let mut forces = Vec::new();
+    run(&mut w, &mut p, 10.0, |_, p, obs, t| {
+        if let (Phase::Holding, Some(s0)) = (p.phase(), p.ground_truth().squeeze_start_s)
+            && t > s0 + 1.0
+        {
+            forces.push(obs.right_arm_force_n + obs.left_arm_force_n);
+        }
+        p.phase() == Phase::Releasing
+    });
+    assert!(forces.len() > 100, "hold too short: {}", forces.len());
+    forces.iter().sum::<f64>() / forces.len() as f64
+}
+
+#[test]
+fn squeezes_harder_with_higher_strength() {
+    let weak = hold_arm_force(0.2);
+    let strong = hold_arm_force(0.6);
+    // The arms are blocked, so the force follows the torque limit (3× here).
+    assert!(weak > 5.0, "weak squeeze {weak} N");
+    assert!(strong > 2.0 * weak, "strong {strong} N vs weak {weak} N");
+}
+
+/// A dynamic ROBOT-group plate behind the partner's back, pushed forward with
+/// `force_n`: a stand-in for the robot's arms squeezing.
+fn add_back_plate(w: &mut PhysicsWorld, p: &Partner, force_n: f64) -> RigidBodyHandle {
+    let torso = p.body().torso_pose(w);
+    let g = p.body().geometry();
+    let back_x = torso.translation.x + g.chest_front_m() + 0.03;
+    let h = w.insert_body(
+        RigidBodyBuilder::dynamic()
+            .translation(Vec3::new(back_x as f32, 0.0, (g.torso_centre_height_m) as f32))
+            .gravity_scale(0.0)
+            .locked_axes(LockedAxes::ROTATION_LOCKED | LockedAxes::TRANSLATION_LOCKED_Y | LockedAxes::TRANSLATION_LOCKED_Z)
+            .can_sleep(false),
+    );
+    w.insert_collider(
+        ColliderBuilder::cuboid(0.02, 0.1, 0.1).mass(2.0).collision_groups(robot_groups()),
+        Some(h),
+    );
+    if let Some(b) = w.bodies.get_mut(h) {
+        b.add_force(Vec3::new(-force_n as f32, 0.0, 0.0), true);
+    }
+    h
+}
+
+/// Squeeze level and arm force at the end of a hold while a plate pushes the back.
+fn answer_to_robot(gain: f64, plate_force_n: f64) -> (f64, f64, f64) {
+    let (mut w, _) = box_world();
+    let mut spec = quiet(PartnerSpec::default());
+    spec.habits.response_gain = gain;
+    spec.habits.squeeze_strength = 0.2;
+    spec.habits.long_hold_s = 3.0;
+    let trial = Trial { behaviour: Behaviour::StandardHugLong, seed: 1 };
+    let mut p = Partner::spawn(&mut w, &spec, StartPose::facing_robot(1.2), &trial).expect("spawn");
+    let mut t = 0.0;
+    let mut plate = None;
+    let (mut felt, mut arm, mut n, mut level) = (0.0, 0.0, 0, 0.0);
+    while t < 12.0 && p.phase() != Phase::Releasing {
+        let obs = tick(&mut w, &mut p, t);
+        t += DT;
+        if p.phase() == Phase::Holding && plate.is_none() {
+            plate = Some(add_back_plate(&mut w, &p, plate_force_n));
+        }
+        if let Some(s0) = p.ground_truth().squeeze_start_s
+            && t > s0 + 2.0
+            && p.phase() == Phase::Holding
+        {
+            felt += obs.felt_squeeze_n;
+            arm += obs.right_arm_force_n + obs.left_arm_force_n;
+            n += 1;
+            level = p.squeeze_level();
+        }
+    }
+    assert!(n > 100, "hold too short ({n} samples)");
+    (level, felt / n as f64, arm / n as f64)
+}
+
+#[test]
+fn feels_the_robots_squeeze_and_answers_it() {
+    let plate = 80.0;
+    let (level0, felt0, arm0) = answer_to_robot(0.0, plate);
+    let (level1, felt1, arm1) = answer_to_robot(0.5, plate);
+    // The felt squeeze is the plate's push (within 10 %): the solver's impulse on the
+    // back, read from the narrow phase.
+    assert!((felt0 - plate).abs() < 0.1 * plate, "felt {felt0} N for a {plate} N plate");
+    assert!((felt1 - plate).abs() < 0.1 * plate, "felt {felt1} N for a {plate} N plate");
+    // Gain 0 keeps the preferred strength; gain 0.5 adds 0.5 × felt / 100 N.
+    assert!((level0 - 0.2).abs() < 1e-9, "level {level0}");
+    assert!((level1 - (0.2 + 0.5 * felt1 / 100.0)).abs() < 0.03, "level {level1}");
+    assert!(arm1 > 1.5 * arm0, "answering partner's arm force {arm1} N vs {arm0} N");
+}
+
+/// Time at which the chest front first reaches x = 1 m walking in an empty world,
+/// and the time of the first torso contact against the box.
+fn approach_times(spec: &PartnerSpec) -> (f64, f64) {
+    let spec = quiet(spec.clone());
+    let trial = Trial { behaviour: Behaviour::StandardHugShort, seed: 3 };
+    let mut w = empty_world();
+    let mut p = Partner::spawn(&mut w, &spec, StartPose::standard(), &trial).expect("spawn");
+    let mut reach = f64::NAN;
+    run(&mut w, &mut p, 6.0, |w, p, _, t| {
+        if p.torso_front(w).x <= 1.0 {
+            reach = t;
+            return true;
+        }
+        false
+    });
+    let (mut w, _) = box_world();
+    let mut p = Partner::spawn(&mut w, &spec, StartPose::standard(), &trial).expect("spawn");
+    let mut torso_contact = f64::NAN;
+    run(&mut w, &mut p, 8.0, |_, _, obs, t| {
+        if obs.torso_in_contact() {
+            torso_contact = t;
+            return true;
+        }
+        false
+    });
+    (reach, torso_contact)
+}
+
+#[test]
+fn larger_partners_reach_the_robot_earlier() {
+    let small = PartnerSpec::at_percentile(Sex::Female, 0.05).expect("small");
+    let large = PartnerSpec::at_percentile(Sex::Male, 0.95).expect("large");
+    let (reach_s, contact_s) = approach_times(&small);
+    let (reach_l, contact_l) = approach_times(&large);
+    assert!(reach_l < reach_s, "reach: large {reach_l} s, small {reach_s} s");
+    assert!(contact_l < contact_s, "contact: large {contact_l} s, small {contact_s} s");
+    // The head start is the chest depth difference at walking speed (same habits).
+    let dd = large.body.chest_depth_m - small.body.chest_depth_m;
+    let expected = 0.5 * dd / large.habits.walk_speed_m_s;
+    assert!(((reach_s - reach_l) - expected).abs() < 0.05, "head start {} s, expected {expected} s", reach_s - reach_l);
+}
