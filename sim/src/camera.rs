@@ -55,7 +55,11 @@ pub struct Keypoint {
 
 impl Keypoint {
     /// A missed keypoint.
-    pub const MISSING: Keypoint = Keypoint { x_px: 0.0, y_px: 0.0, confidence: 0.0 };
+    pub const MISSING: Keypoint = Keypoint {
+        x_px: 0.0,
+        y_px: 0.0,
+        confidence: 0.0,
+    };
 
     /// Whether this keypoint was detected.
     pub fn detected(&self) -> bool {
@@ -124,21 +128,63 @@ impl CameraConfig {
     /// Checks every field; errors name it.
     pub fn validate(&self) -> Result<()> {
         check_range("camera.width_px", self.width_px as f64, 16.0, 10000.0, "px")?;
-        check_range("camera.height_px", self.height_px as f64, 16.0, 10000.0, "px")?;
+        check_range(
+            "camera.height_px",
+            self.height_px as f64,
+            16.0,
+            10000.0,
+            "px",
+        )?;
         check_range("camera.fx_px", self.fx_px, 1e-3, 1e6, "px")?;
         check_range("camera.fy_px", self.fy_px, 1e-3, 1e6, "px")?;
         check_range("camera.cx_px", self.cx_px, 0.0, self.width_px as f64, "px")?;
         check_range("camera.cy_px", self.cy_px, 0.0, self.height_px as f64, "px")?;
         for i in 0..3 {
-            check_range(&format!("camera.position_m[{i}]"), self.position_m[i], -1e3, 1e3, "m")?;
-            check_range(&format!("camera.look_at_m[{i}]"), self.look_at_m[i], -1e3, 1e3, "m")?;
+            check_range(
+                &format!("camera.position_m[{i}]"),
+                self.position_m[i],
+                -1e3,
+                1e3,
+                "m",
+            )?;
+            check_range(
+                &format!("camera.look_at_m[{i}]"),
+                self.look_at_m[i],
+                -1e3,
+                1e3,
+                "m",
+            )?;
         }
         check_range("camera.rate_hz", self.rate_hz, 1.0, 1000.0, "Hz")?;
-        check_range("camera.pixel_noise_px", self.pixel_noise_px, 0.0, 50.0, "px")?;
-        check_range("camera.drop_probability", self.drop_probability, 0.0, 1.0, "")?;
-        check_range("camera.swap_probability", self.swap_probability, 0.0, 1.0, "")?;
+        check_range(
+            "camera.pixel_noise_px",
+            self.pixel_noise_px,
+            0.0,
+            50.0,
+            "px",
+        )?;
+        check_range(
+            "camera.drop_probability",
+            self.drop_probability,
+            0.0,
+            1.0,
+            "",
+        )?;
+        check_range(
+            "camera.swap_probability",
+            self.swap_probability,
+            0.0,
+            1.0,
+            "",
+        )?;
         check_range("camera.confidence_min", self.confidence_min, 1e-6, 1.0, "")?;
-        check_range("camera.confidence_max", self.confidence_max, self.confidence_min, 1.0, "")?;
+        check_range(
+            "camera.confidence_max",
+            self.confidence_max,
+            self.confidence_min,
+            1.0,
+            "",
+        )?;
         let axis = Vector3::from(self.look_at_m) - Vector3::from(self.position_m);
         if axis.norm() < 1e-6 {
             return Err(Error::Invalid {
@@ -149,7 +195,8 @@ impl CameraConfig {
         if axis.normalize().cross(&Vector3::z()).norm() < 1e-6 {
             return Err(Error::Invalid {
                 field: "camera.look_at_m".into(),
-                reason: "the optical axis is vertical; the image's up direction is undefined".into(),
+                reason: "the optical axis is vertical; the image's up direction is undefined"
+                    .into(),
             });
         }
         Ok(())
@@ -176,8 +223,13 @@ impl Camera {
         let forward = (Point3::from(config.look_at_m) - centre).normalize();
         let right = forward.cross(&Vector3::z()).normalize();
         let down = forward.cross(&right);
-        let world_to_cam = Matrix3::from_rows(&[right.transpose(), down.transpose(), forward.transpose()]);
-        Ok(Camera { config: config.clone(), world_to_cam, centre })
+        let world_to_cam =
+            Matrix3::from_rows(&[right.transpose(), down.transpose(), forward.transpose()]);
+        Ok(Camera {
+            config: config.clone(),
+            world_to_cam,
+            centre,
+        })
     }
 
     /// The configuration.
@@ -194,7 +246,7 @@ impl Camera {
     /// outside the image.
     pub fn project(&self, p: &Point3<f64>) -> Option<(f64, f64)> {
         let c = self.to_camera(p);
-        if !(c.z > NEAR_M) {
+        if c.z.is_nan() || c.z <= NEAR_M {
             return None;
         }
         let u = self.config.fx_px * c.x / c.z + self.config.cx_px;
@@ -221,13 +273,20 @@ impl Camera {
             let nx: f64 = rng.sample(StandardNormal);
             let ny: f64 = rng.sample(StandardNormal);
             let dropped = rng.random_bool(cfg.drop_probability);
-            let conf = cfg.confidence_min + (cfg.confidence_max - cfg.confidence_min) * rng.random::<f64>();
-            let Some((u, v)) = self.project(p) else { continue };
+            let conf = cfg.confidence_min
+                + (cfg.confidence_max - cfg.confidence_min) * rng.random::<f64>();
+            let Some((u, v)) = self.project(p) else {
+                continue;
+            };
             let (u, v) = (u + cfg.pixel_noise_px * nx, v + cfg.pixel_noise_px * ny);
             if dropped || !self.inside(u, v) {
                 continue;
             }
-            *slot = Keypoint { x_px: u, y_px: v, confidence: conf };
+            *slot = Keypoint {
+                x_px: u,
+                y_px: v,
+                confidence: conf,
+            };
         }
         if rng.random_bool(cfg.swap_probability) {
             for (a, b) in SWAP_PAIRS {

@@ -22,7 +22,10 @@ fn simulate(behaviour: Behaviour, seconds: f64, noise: f64, start: StartPose) ->
     let (mut w, _) = box_world();
     let mut spec = PartnerSpec::default();
     spec.habits.trial_noise = noise;
-    let trial = Trial { behaviour, seed: 17 };
+    let trial = Trial {
+        behaviour,
+        seed: 17,
+    };
     let mut p = Partner::spawn(&mut w, &spec, start, &trial).expect("spawn");
     let mut tr = Trace {
         phases: Vec::new(),
@@ -60,7 +63,12 @@ fn max_keypoint_motion(tr: &Trace) -> f64 {
 
 #[test]
 fn standard_short_hug_runs_through_every_phase_in_order() {
-    let tr = simulate(Behaviour::StandardHugShort, 14.0, 0.1, StartPose::standard());
+    let tr = simulate(
+        Behaviour::StandardHugShort,
+        14.0,
+        0.1,
+        StartPose::standard(),
+    );
     assert_eq!(
         tr.phases,
         vec![
@@ -84,26 +92,55 @@ fn standard_short_hug_runs_through_every_phase_in_order() {
         g.step_back_start_s,
         g.done_s,
     ];
-    let times: Vec<f64> = times.iter().map(|t| t.expect("every event happens")).collect();
-    assert!(times.windows(2).all(|w| w[0] <= w[1]), "events out of order: {times:?}");
+    let times: Vec<f64> = times
+        .iter()
+        .map(|t| t.expect("every event happens"))
+        .collect();
+    assert!(
+        times.windows(2).all(|w| w[0] <= w[1]),
+        "events out of order: {times:?}"
+    );
     // The hold lasts the plan's hold time (to one step).
     let hold = g.release_start_s.unwrap_or(0.0) - g.squeeze_start_s.unwrap_or(0.0);
-    assert!((hold - tr.plan.hold_s).abs() < 2.0 * DT, "hold {hold} vs plan {}", tr.plan.hold_s);
+    assert!(
+        (hold - tr.plan.hold_s).abs() < 2.0 * DT,
+        "hold {hold} vs plan {}",
+        tr.plan.hold_s
+    );
     // Contact during the hold; none once stepped back.
     let last = *tr.force.last().unwrap_or(&1.0);
     assert!(tr.force.iter().cloned().fold(0.0, f64::max) > 10.0);
-    assert!(last < CONTACT_THRESHOLD_N, "still touching at the end: {last} N");
+    assert!(
+        last < CONTACT_THRESHOLD_N,
+        "still touching at the end: {last} N"
+    );
     // Stepped back by the plan's distance (within 5 cm).
     let peak = tr.walked.iter().cloned().fold(f64::MIN, f64::max);
     let end = *tr.walked.last().unwrap_or(&0.0);
-    assert!(((peak - end) - tr.plan.step_back_m).abs() < 0.05, "stepped back {}", peak - end);
+    assert!(
+        ((peak - end) - tr.plan.step_back_m).abs() < 0.05,
+        "stepped back {}",
+        peak - end
+    );
 }
 
 #[test]
 fn long_hug_holds_longer_than_short() {
-    let short = simulate(Behaviour::StandardHugShort, 7.0, 0.0, StartPose::facing_robot(1.2));
-    let long = simulate(Behaviour::StandardHugLong, 9.0, 0.0, StartPose::facing_robot(1.2));
-    let hold = |tr: &Trace| tr.truth.release_start_s.unwrap_or(f64::NAN) - tr.truth.squeeze_start_s.unwrap_or(0.0);
+    let short = simulate(
+        Behaviour::StandardHugShort,
+        7.0,
+        0.0,
+        StartPose::facing_robot(1.2),
+    );
+    let long = simulate(
+        Behaviour::StandardHugLong,
+        9.0,
+        0.0,
+        StartPose::facing_robot(1.2),
+    );
+    let hold = |tr: &Trace| {
+        tr.truth.release_start_s.unwrap_or(f64::NAN) - tr.truth.squeeze_start_s.unwrap_or(0.0)
+    };
     let h = Habits::default();
     assert!((hold(&short) - h.short_hold_s).abs() < 2.0 * DT);
     assert!((hold(&long) - h.long_hold_s).abs() < 2.0 * DT);
@@ -121,7 +158,12 @@ fn doing_nothing_produces_no_motion() {
 
 #[test]
 fn hugging_air_moves_the_arms_but_not_the_body_and_touches_nothing() {
-    let tr = simulate(Behaviour::HuggingAirWithoutMoving, 8.0, 0.1, StartPose::standard());
+    let tr = simulate(
+        Behaviour::HuggingAirWithoutMoving,
+        8.0,
+        0.1,
+        StartPose::standard(),
+    );
     assert_eq!(
         tr.phases,
         vec![
@@ -141,18 +183,38 @@ fn hugging_air_moves_the_arms_but_not_the_body_and_touches_nothing() {
     assert!(tr.force.iter().all(|&f| f == 0.0), "touched the robot");
     assert!(tr.truth.walk_start_s.is_none() && tr.truth.contact_s.is_none());
     // The wrists travel: arm motion is visible to the camera.
-    let wrist_motion = tr.keypoints.iter().map(|k| (k[3] - tr.keypoints[0][3]).norm()).fold(0.0, f64::max);
+    let wrist_motion = tr
+        .keypoints
+        .iter()
+        .map(|k| (k[3] - tr.keypoints[0][3]).norm())
+        .fold(0.0, f64::max);
     assert!(wrist_motion > 0.3, "right wrist moved {wrist_motion} m");
 }
 
 #[test]
 fn hugging_without_contact_embraces_without_touching() {
-    let tr = simulate(Behaviour::HuggingWithoutContact, 14.0, 0.1, StartPose::standard());
-    assert!(tr.phases.contains(&Phase::Holding) && tr.phases.contains(&Phase::Done), "{:?}", tr.phases);
+    let tr = simulate(
+        Behaviour::HuggingWithoutContact,
+        14.0,
+        0.1,
+        StartPose::standard(),
+    );
+    assert!(
+        tr.phases.contains(&Phase::Holding) && tr.phases.contains(&Phase::Done),
+        "{:?}",
+        tr.phases
+    );
     assert!(tr.truth.contact_s.is_none());
     let peak = tr.force.iter().cloned().fold(0.0, f64::max);
-    let touching = tr.force.iter().filter(|&&f| f > CONTACT_THRESHOLD_N).count();
-    assert!(peak < 5.0 && touching < 24, "peak {peak} N, {touching} steps touching");
+    let touching = tr
+        .force
+        .iter()
+        .filter(|&&f| f > CONTACT_THRESHOLD_N)
+        .count();
+    assert!(
+        peak < 5.0 && touching < 24,
+        "peak {peak} N, {touching} steps touching"
+    );
     // Close to the robot with the arms up.
     let closest = tr.walked.iter().cloned().fold(f64::MIN, f64::max);
     assert!(closest > 1.4, "stopped {closest} m into the approach");
@@ -162,10 +224,18 @@ fn hugging_without_contact_embraces_without_touching() {
 
 #[test]
 fn delay_before_hugging_starts_late_by_the_edge_delay() {
-    let tr = simulate(Behaviour::DelayBeforeHugging, 6.0, 0.0, StartPose::standard());
+    let tr = simulate(
+        Behaviour::DelayBeforeHugging,
+        6.0,
+        0.0,
+        StartPose::standard(),
+    );
     let h = Habits::default();
     let start = tr.truth.walk_start_s.expect("walks");
-    assert!((start - (h.start_delay_s + h.edge_delay_s)).abs() < 2.0 * DT, "walk start {start}");
+    assert!(
+        (start - (h.start_delay_s + h.edge_delay_s)).abs() < 2.0 * DT,
+        "walk start {start}"
+    );
     // No motion before it.
     let before = (start / DT) as usize - 2;
     let motion = tr.keypoints[..before]
@@ -177,8 +247,17 @@ fn delay_before_hugging_starts_late_by_the_edge_delay() {
 
 #[test]
 fn delay_after_raising_arms_pauses_with_arms_up() {
-    let tr = simulate(Behaviour::DelayAfterRaisingArms, 9.0, 0.0, StartPose::standard());
-    assert!(tr.phases.contains(&Phase::PausedArmsRaised), "{:?}", tr.phases);
+    let tr = simulate(
+        Behaviour::DelayAfterRaisingArms,
+        9.0,
+        0.0,
+        StartPose::standard(),
+    );
+    assert!(
+        tr.phases.contains(&Phase::PausedArmsRaised),
+        "{:?}",
+        tr.phases
+    );
     let h = Habits::default();
     let up = tr.truth.arm_raise_end_s.expect("arms up");
     let contact = tr.truth.contact_s.expect("contact after the pause");
@@ -186,9 +265,14 @@ fn delay_after_raising_arms_pauses_with_arms_up() {
     // The pelvis stands still (within 2 cm of servo settling) during the pause.
     let i0 = (up / DT) as usize + 60;
     let i1 = ((up + h.edge_delay_s) / DT) as usize - 1;
-    let (lo, hi) = tr.walked[i0..i1].iter().fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+    let (lo, hi) = tr.walked[i0..i1]
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
     assert!(hi - lo < 0.02, "moved {} m while paused", hi - lo);
-    assert!(tr.flexion[i0..i1].iter().all(|&f| f > 0.8), "arms not up during the pause");
+    assert!(
+        tr.flexion[i0..i1].iter().all(|&f| f > 0.8),
+        "arms not up during the pause"
+    );
 }
 
 #[test]
@@ -199,9 +283,25 @@ fn identical_trials_are_bit_identical_and_seeds_differ() {
     assert_eq!(a.force, b.force);
     let (mut w, _) = box_world();
     let spec = PartnerSpec::default();
-    let p1 = Partner::spawn(&mut w, &spec, StartPose::standard(), &Trial { behaviour: Behaviour::StandardHugShort, seed: 1 })
-        .expect("spawn");
-    let p2 = Partner::spawn(&mut w, &spec, StartPose::standard(), &Trial { behaviour: Behaviour::StandardHugShort, seed: 2 })
-        .expect("spawn");
+    let p1 = Partner::spawn(
+        &mut w,
+        &spec,
+        StartPose::standard(),
+        &Trial {
+            behaviour: Behaviour::StandardHugShort,
+            seed: 1,
+        },
+    )
+    .expect("spawn");
+    let p2 = Partner::spawn(
+        &mut w,
+        &spec,
+        StartPose::standard(),
+        &Trial {
+            behaviour: Behaviour::StandardHugShort,
+            seed: 2,
+        },
+    )
+    .expect("spawn");
     assert_ne!(p1.plan(), p2.plan());
 }

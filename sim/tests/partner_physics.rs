@@ -36,7 +36,10 @@ fn run(
 fn walks_to_the_box_stops_at_contact_and_presses_it() {
     let (mut w, box_c) = box_world();
     let spec = quiet(PartnerSpec::default());
-    let trial = Trial { behaviour: Behaviour::StandardHugLong, seed: 1 };
+    let trial = Trial {
+        behaviour: Behaviour::StandardHugLong,
+        seed: 1,
+    };
     let mut p = Partner::spawn(&mut w, &spec, StartPose::standard(), &trial).expect("spawn");
     let box_front = BOX_HALF[0] as f64;
     let mut min_front = f64::INFINITY;
@@ -59,17 +62,37 @@ fn walks_to_the_box_stops_at_contact_and_presses_it() {
     });
     let gt = p.ground_truth();
     assert!(gt.contact_s.is_some(), "no contact: {gt:?}");
-    assert!(hold_walked.len() > 240, "held only {} steps: {gt:?}", hold_walked.len());
+    assert!(
+        hold_walked.len() > 240,
+        "held only {} steps: {gt:?}",
+        hold_walked.len()
+    );
     // Stopped at the box: the chest front never went more than 2 cm into it.
-    assert!(min_front > box_front - 0.02, "chest front reached x = {min_front}");
+    assert!(
+        min_front > box_front - 0.02,
+        "chest front reached x = {min_front}"
+    );
     // No walking during the hold: the pelvis stays within 5 mm.
-    let (lo, hi) = hold_walked.iter().fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+    let (lo, hi) = hold_walked
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
     assert!(hi - lo < 0.005, "pelvis moved {} m while holding", hi - lo);
     // It presses: solver impulses on the torso–box pair and on both arms.
-    assert!(pair_impulse > 0.0, "no solver impulse between torso and box");
+    assert!(
+        pair_impulse > 0.0,
+        "no solver impulse between torso and box"
+    );
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-    assert!(mean(&hold_torso_force) > spec.habits.chest_press_n * 0.5, "torso force {}", mean(&hold_torso_force));
-    assert!(mean(&hold_arm_force) > 5.0, "arm force {}", mean(&hold_arm_force));
+    assert!(
+        mean(&hold_torso_force) > spec.habits.chest_press_n * 0.5,
+        "torso force {}",
+        mean(&hold_torso_force)
+    );
+    assert!(
+        mean(&hold_arm_force) > 5.0,
+        "arm force {}",
+        mean(&hold_arm_force)
+    );
 }
 
 /// Mean contact force on the arms over the last second of a 2 s hold.
@@ -78,7 +101,10 @@ fn hold_arm_force(strength: f64) -> f64 {
     let mut spec = quiet(PartnerSpec::default());
     spec.habits.squeeze_strength = strength;
     spec.habits.long_hold_s = 2.0;
-    let trial = Trial { behaviour: Behaviour::StandardHugLong, seed: 1 };
+    let trial = Trial {
+        behaviour: Behaviour::StandardHugLong,
+        seed: 1,
+    };
     let mut p = Partner::spawn(&mut w, &spec, StartPose::facing_robot(1.2), &trial).expect("spawn");
     let mut forces = Vec::new();
     run(&mut w, &mut p, 10.0, |_, p, obs, t| {
@@ -110,13 +136,23 @@ fn add_back_plate(w: &mut PhysicsWorld, p: &Partner, force_n: f64) -> RigidBodyH
     let back_x = torso.translation.x + g.chest_front_m() + 0.03;
     let h = w.insert_body(
         RigidBodyBuilder::dynamic()
-            .translation(Vec3::new(back_x as f32, 0.0, (g.torso_centre_height_m) as f32))
+            .translation(Vec3::new(
+                back_x as f32,
+                0.0,
+                (g.torso_centre_height_m) as f32,
+            ))
             .gravity_scale(0.0)
-            .locked_axes(LockedAxes::ROTATION_LOCKED | LockedAxes::TRANSLATION_LOCKED_Y | LockedAxes::TRANSLATION_LOCKED_Z)
+            .locked_axes(
+                LockedAxes::ROTATION_LOCKED
+                    | LockedAxes::TRANSLATION_LOCKED_Y
+                    | LockedAxes::TRANSLATION_LOCKED_Z,
+            )
             .can_sleep(false),
     );
     w.insert_collider(
-        ColliderBuilder::cuboid(0.02, 0.1, 0.1).mass(2.0).collision_groups(robot_groups()),
+        ColliderBuilder::cuboid(0.02, 0.1, 0.1)
+            .mass(2.0)
+            .collision_groups(robot_groups()),
         Some(h),
     );
     if let Some(b) = w.bodies.get_mut(h) {
@@ -132,7 +168,10 @@ fn answer_to_robot(gain: f64, plate_force_n: f64) -> (f64, f64, f64) {
     spec.habits.response_gain = gain;
     spec.habits.squeeze_strength = 0.2;
     spec.habits.long_hold_s = 3.0;
-    let trial = Trial { behaviour: Behaviour::StandardHugLong, seed: 1 };
+    let trial = Trial {
+        behaviour: Behaviour::StandardHugLong,
+        seed: 1,
+    };
     let mut p = Partner::spawn(&mut w, &spec, StartPose::facing_robot(1.2), &trial).expect("spawn");
     let mut t = 0.0;
     let mut plate = None;
@@ -164,19 +203,34 @@ fn feels_the_robots_squeeze_and_answers_it() {
     let (level1, felt1, arm1) = answer_to_robot(0.5, plate);
     // The felt squeeze is the plate's push (within 10 %): the solver's impulse on the
     // back, read from the narrow phase.
-    assert!((felt0 - plate).abs() < 0.1 * plate, "felt {felt0} N for a {plate} N plate");
-    assert!((felt1 - plate).abs() < 0.1 * plate, "felt {felt1} N for a {plate} N plate");
+    assert!(
+        (felt0 - plate).abs() < 0.1 * plate,
+        "felt {felt0} N for a {plate} N plate"
+    );
+    assert!(
+        (felt1 - plate).abs() < 0.1 * plate,
+        "felt {felt1} N for a {plate} N plate"
+    );
     // Gain 0 keeps the preferred strength; gain 0.5 adds 0.5 × felt / 100 N.
     assert!((level0 - 0.2).abs() < 1e-9, "level {level0}");
-    assert!((level1 - (0.2 + 0.5 * felt1 / 100.0)).abs() < 0.03, "level {level1}");
-    assert!(arm1 > 1.5 * arm0, "answering partner's arm force {arm1} N vs {arm0} N");
+    assert!(
+        (level1 - (0.2 + 0.5 * felt1 / 100.0)).abs() < 0.03,
+        "level {level1}"
+    );
+    assert!(
+        arm1 > 1.5 * arm0,
+        "answering partner's arm force {arm1} N vs {arm0} N"
+    );
 }
 
 /// Time at which the chest front first reaches x = 1 m walking in an empty world,
 /// and the time of the first torso contact against the box.
 fn approach_times(spec: &PartnerSpec) -> (f64, f64) {
     let spec = quiet(spec.clone());
-    let trial = Trial { behaviour: Behaviour::StandardHugShort, seed: 3 };
+    let trial = Trial {
+        behaviour: Behaviour::StandardHugShort,
+        seed: 3,
+    };
     let mut w = empty_world();
     let mut p = Partner::spawn(&mut w, &spec, StartPose::standard(), &trial).expect("spawn");
     let mut reach = f64::NAN;
@@ -206,10 +260,20 @@ fn larger_partners_reach_the_robot_earlier() {
     let large = PartnerSpec::at_percentile(Sex::Male, 0.95).expect("large");
     let (reach_s, contact_s) = approach_times(&small);
     let (reach_l, contact_l) = approach_times(&large);
-    assert!(reach_l < reach_s, "reach: large {reach_l} s, small {reach_s} s");
-    assert!(contact_l < contact_s, "contact: large {contact_l} s, small {contact_s} s");
+    assert!(
+        reach_l < reach_s,
+        "reach: large {reach_l} s, small {reach_s} s"
+    );
+    assert!(
+        contact_l < contact_s,
+        "contact: large {contact_l} s, small {contact_s} s"
+    );
     // The head start is the chest depth difference at walking speed (same habits).
     let dd = large.body.chest_depth_m - small.body.chest_depth_m;
     let expected = 0.5 * dd / large.habits.walk_speed_m_s;
-    assert!(((reach_s - reach_l) - expected).abs() < 0.05, "head start {} s, expected {expected} s", reach_s - reach_l);
+    assert!(
+        ((reach_s - reach_l) - expected).abs() < 0.05,
+        "head start {} s, expected {expected} s",
+        reach_s - reach_l
+    );
 }

@@ -22,7 +22,10 @@ fn sampling_is_deterministic_and_prefix_stable() {
 
 #[test]
 fn marginals_and_correlations_match_the_model() {
-    let pop = Population { male_fraction: 1.0, ..Population::default() };
+    let pop = Population {
+        male_fraction: 1.0,
+        ..Population::default()
+    };
     let specs = pop.sample(2000, 42).expect("sample");
     let col = |f: &dyn Fn(&PartnerSpec) -> f64| specs.iter().map(f).collect::<Vec<f64>>();
     let weight = col(&|s| s.body.weight_kg);
@@ -33,36 +36,68 @@ fn marginals_and_correlations_match_the_model() {
     let forearm = col(&|s| s.body.forearm_length_m);
 
     let r_depth = pearson(&weight, &depth);
-    assert!((0.7..=0.9).contains(&r_depth), "weight–chest depth r = {r_depth}");
+    assert!(
+        (0.7..=0.9).contains(&r_depth),
+        "weight–chest depth r = {r_depth}"
+    );
     let r_breadth = pearson(&weight, &breadth);
-    assert!((0.65..=0.9).contains(&r_breadth), "weight–chest breadth r = {r_breadth}");
+    assert!(
+        (0.65..=0.9).contains(&r_breadth),
+        "weight–chest breadth r = {r_breadth}"
+    );
     let r_circ = pearson(&weight, &circ);
-    assert!((0.85..=0.95).contains(&r_circ), "weight–circumference r = {r_circ}");
+    assert!(
+        (0.85..=0.95).contains(&r_circ),
+        "weight–circumference r = {r_circ}"
+    );
     let r_sw = pearson(&stature, &weight);
     assert!((0.42..=0.58).contains(&r_sw), "stature–weight r = {r_sw}");
     let r_limb = pearson(&stature, &forearm);
-    assert!((0.74..=0.86).contains(&r_limb), "stature–forearm r = {r_limb}");
+    assert!(
+        (0.74..=0.86).contains(&r_limb),
+        "stature–forearm r = {r_limb}"
+    );
 
     // Means within 4 standard errors of the table (truncation at the valid
     // ranges is > 4 sd away for stature).
     let n = stature.len() as f64;
     let mean = stature.iter().sum::<f64>() / n;
     let se = ANSUR_MALE.stature.sd / n.sqrt();
-    assert!((mean - ANSUR_MALE.stature.mean).abs() < 4.0 * se, "stature mean {mean}");
+    assert!(
+        (mean - ANSUR_MALE.stature.mean).abs() < 4.0 * se,
+        "stature mean {mean}"
+    );
     let sd = (stature.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
-    assert!((sd / ANSUR_MALE.stature.sd - 1.0).abs() < 0.08, "stature sd {sd}");
+    assert!(
+        (sd / ANSUR_MALE.stature.sd - 1.0).abs() < 0.08,
+        "stature sd {sd}"
+    );
 }
 
 #[test]
 fn sex_mixture_follows_the_fraction() {
-    let specs = Population { male_fraction: 0.3, ..Population::default() }.sample(2000, 5).expect("s");
+    let specs = Population {
+        male_fraction: 0.3,
+        ..Population::default()
+    }
+    .sample(2000, 5)
+    .expect("s");
     let males = specs.iter().filter(|s| s.body.sex == Sex::Male).count() as f64 / 2000.0;
     // 4 standard errors of a binomial proportion.
-    assert!((males - 0.3).abs() < 4.0 * (0.3f64 * 0.7 / 2000.0).sqrt(), "male share {males}");
-    let women: Vec<f64> =
-        specs.iter().filter(|s| s.body.sex == Sex::Female).map(|s| s.body.stature_m).collect();
+    assert!(
+        (males - 0.3).abs() < 4.0 * (0.3f64 * 0.7 / 2000.0).sqrt(),
+        "male share {males}"
+    );
+    let women: Vec<f64> = specs
+        .iter()
+        .filter(|s| s.body.sex == Sex::Female)
+        .map(|s| s.body.stature_m)
+        .collect();
     let mean = women.iter().sum::<f64>() / women.len() as f64;
-    assert!((mean - ANSUR_FEMALE.stature.mean).abs() < 4.0 * ANSUR_FEMALE.stature.sd / (women.len() as f64).sqrt());
+    assert!(
+        (mean - ANSUR_FEMALE.stature.mean).abs()
+            < 4.0 * ANSUR_FEMALE.stature.sd / (women.len() as f64).sqrt()
+    );
 }
 
 #[test]

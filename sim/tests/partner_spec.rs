@@ -36,24 +36,39 @@ fn stature_out_of_range_and_nan_are_rejected_by_field() {
     }
     let mut s = PartnerSpec::default();
     s.body.weight_kg = f64::NAN;
-    assert_eq!(field_of(&s.validate().expect_err("NaN weight")), "body.weight_kg");
+    assert_eq!(
+        field_of(&s.validate().expect_err("NaN weight")),
+        "body.weight_kg"
+    );
     let mut s = PartnerSpec::default();
     s.body.chest_depth_m = -0.2;
-    assert_eq!(field_of(&s.validate().expect_err("negative depth")), "body.chest_depth_m");
+    assert_eq!(
+        field_of(&s.validate().expect_err("negative depth")),
+        "body.chest_depth_m"
+    );
     let mut s = PartnerSpec::default();
     s.habits.squeeze_strength = 1.5;
-    assert_eq!(field_of(&s.validate().expect_err("strength")), "habits.squeeze_strength");
+    assert_eq!(
+        field_of(&s.validate().expect_err("strength")),
+        "habits.squeeze_strength"
+    );
     let mut s = PartnerSpec::default();
     s.habits.long_hold_s = 1.0;
     s.habits.short_hold_s = 2.0;
-    assert_eq!(field_of(&s.validate().expect_err("hold order")), "habits.long_hold_s");
+    assert_eq!(
+        field_of(&s.validate().expect_err("hold order")),
+        "habits.long_hold_s"
+    );
     // Individually plausible lengths that make an implausible arm.
     let mut s = PartnerSpec::default();
     s.body.stature_m = 2.2;
     s.body.upper_arm_length_m = 0.2;
     s.body.forearm_length_m = 0.15;
     s.body.hand_length_m = 0.12;
-    assert_eq!(field_of(&s.validate().expect_err("short arm")), "body.upper_arm_length_m");
+    assert_eq!(
+        field_of(&s.validate().expect_err("short arm")),
+        "body.upper_arm_length_m"
+    );
 }
 
 #[test]
@@ -83,7 +98,10 @@ fn partner_files_round_trip_and_errors_name_file_and_field() {
     assert_eq!(back, specs);
     let text = std::fs::read_to_string(&path).expect("text");
     assert_eq!(text.matches("[[partner]]").count(), 5);
-    assert!(!path.with_file_name(".round_trip.toml.tmp").exists(), "temporary file left behind");
+    assert!(
+        !path.with_file_name(".round_trip.toml.tmp").exists(),
+        "temporary file left behind"
+    );
 
     // A bad stature in the second entry.
     let mut bad = specs.clone();
@@ -94,19 +112,31 @@ fn partner_files_round_trip_and_errors_name_file_and_field() {
     let e = read_partners(&bad_path).expect_err("bad stature");
     let msg = e.to_string();
     assert!(msg.contains("bad_stature.toml"), "{msg}");
-    assert!(msg.contains("partner[1]") && msg.contains("body.stature_m"), "{msg}");
+    assert!(
+        msg.contains("partner[1]") && msg.contains("body.stature_m"),
+        "{msg}"
+    );
 
     // An unknown key.
-    let text = partners_to_toml(&specs).expect("to toml").replacen("walk_speed_m_s", "walk_sped", 1);
+    let text =
+        partners_to_toml(&specs)
+            .expect("to toml")
+            .replacen("walk_speed_m_s", "walk_sped", 1);
     let e = parse_partners(&text, &PathBuf::from("typo.toml")).expect_err("unknown key");
     let msg = e.to_string();
-    assert!(msg.contains("typo.toml") && msg.contains("partner[0]") && msg.contains("walk_sped"), "{msg}");
+    assert!(
+        msg.contains("typo.toml") && msg.contains("partner[0]") && msg.contains("walk_sped"),
+        "{msg}"
+    );
 
     // Duplicate names.
     let mut dup = specs.clone();
     dup[2].name = dup[0].name.clone();
-    let e = parse_partners(&partners_to_toml(&dup).expect("toml"), &PathBuf::from("dup.toml"))
-        .expect_err("duplicate");
+    let e = parse_partners(
+        &partners_to_toml(&dup).expect("toml"),
+        &PathBuf::from("dup.toml"),
+    )
+    .expect_err("duplicate");
     assert!(e.to_string().contains("duplicate"), "{e}");
 
     // Missing file names the file.

@@ -37,7 +37,11 @@ impl StartPose {
 
     /// Mid-hip `distance_m` in front of the robot on the x axis, facing it.
     pub fn facing_robot(distance_m: f64) -> Self {
-        Self { x_m: distance_m, y_m: 0.0, facing_rad: std::f64::consts::PI }
+        Self {
+            x_m: distance_m,
+            y_m: 0.0,
+            facing_rad: std::f64::consts::PI,
+        }
     }
 
     /// Checks that every value is finite.
@@ -166,11 +170,20 @@ impl Partner {
     /// Validates `spec` and `start`, builds the body in `world` and plans the trial.
     /// The world's gravity is the caller's business (rapier's default is −y; hugbench
     /// uses −z).
-    pub fn spawn(world: &mut PhysicsWorld, spec: &PartnerSpec, start: StartPose, trial: &Trial) -> Result<Partner> {
+    pub fn spawn(
+        world: &mut PhysicsWorld,
+        spec: &PartnerSpec,
+        start: StartPose,
+        trial: &Trial,
+    ) -> Result<Partner> {
         start.validate()?;
         let body = PartnerBody::spawn(world, spec, start.isometry())?;
         let plan = TrialPlan::draw(&spec.habits, trial.behaviour, trial.seed);
-        let phase = if trial.behaviour == Behaviour::DoingNothing { Phase::Idle } else { Phase::Waiting };
+        let phase = if trial.behaviour == Behaviour::DoingNothing {
+            Phase::Idle
+        } else {
+            Phase::Waiting
+        };
         let mut partner = Partner {
             spec: spec.clone(),
             trial: *trial,
@@ -260,7 +273,10 @@ impl Partner {
 
     /// Inward angles (flexion, adduction, elbow) of both arms, right first.
     pub fn arm_angles(&self, world: &PhysicsWorld) -> [[f64; 3]; 2] {
-        [self.body.arm_angles(world, Side::Right), self.body.arm_angles(world, Side::Left)]
+        [
+            self.body.arm_angles(world, Side::Right),
+            self.body.arm_angles(world, Side::Left),
+        ]
     }
 
     fn enter(&mut self, phase: Phase, t: f64) {
@@ -277,7 +293,11 @@ impl Partner {
         let p = self.plan.clone();
         let wrap = self.spec.habits.wrap;
         let walked = self.body.walked_m(world);
-        let walked = if walked.is_finite() { walked } else { self.drive_target_m };
+        let walked = if walked.is_finite() {
+            walked
+        } else {
+            self.drive_target_m
+        };
         let mass = self.spec.body.weight_kg;
         let walk_force = WALK_FORCE_N_PER_KG * mass;
         let no_contact = p.behaviour == Behaviour::HuggingWithoutContact;
@@ -317,17 +337,21 @@ impl Partner {
                     self.truth.arm_raise_end_s = Some(t);
                 }
                 let touching = obs.torso_in_contact() || obs.robot_force_n > ARM_STOP_FORCE_N;
-                let gap_reached = no_contact && obs.chest_gap_m.is_some_and(|g| g <= NO_CONTACT_GAP_M);
+                let gap_reached =
+                    no_contact && obs.chest_gap_m.is_some_and(|g| g <= NO_CONTACT_GAP_M);
                 if touching && !no_contact {
                     self.truth.contact_s = Some(t);
                     self.contact_walked_m = Some(walked);
                     self.start_wrap(t);
                 } else if touching || gap_reached || walked >= MAX_WALK_M - 1e-3 {
                     // Stop (backing off a little if touching).
-                    self.drive_target_m =
-                        self.body.stopping_point(walked, p.walk_speed_m_s) - if touching { 0.05 } else { 0.0 };
+                    self.drive_target_m = self.body.stopping_point(walked, p.walk_speed_m_s)
+                        - if touching { 0.05 } else { 0.0 };
                     self.start_wrap(t);
-                } else if p.behaviour == Behaviour::DelayAfterRaisingArms && raised_now && !self.paused_once {
+                } else if p.behaviour == Behaviour::DelayAfterRaisingArms
+                    && raised_now
+                    && !self.paused_once
+                {
                     self.paused_once = true;
                     self.drive_target_m = self.body.stopping_point(walked, p.walk_speed_m_s);
                     self.enter(Phase::PausedArmsRaised, t);
@@ -350,12 +374,14 @@ impl Partner {
                 // Squeeze once both arms have closed (blocked by the robot, or the
                 // embrace complete); give up waiting after three wrap durations.
                 let closed = |k: usize| {
-                    self.wrap_progress[k] >= 1.0 || obs.arm_force_n([Side::Right, Side::Left][k]) > ARM_STOP_FORCE_N
+                    self.wrap_progress[k] >= 1.0
+                        || obs.arm_force_n([Side::Right, Side::Left][k]) > ARM_STOP_FORCE_N
                 };
                 let done = if no_contact {
                     since >= NO_CONTACT_WRAP_SLOWDOWN * p.wrap_duration_s
                 } else {
-                    (since >= p.wrap_duration_s && closed(0) && closed(1)) || since >= 3.0 * p.wrap_duration_s
+                    (since >= p.wrap_duration_s && closed(0) && closed(1))
+                        || since >= 3.0 * p.wrap_duration_s
                 };
                 if done {
                     self.truth.squeeze_start_s = Some(t);
@@ -373,7 +399,11 @@ impl Partner {
             Phase::Releasing => {
                 if since >= p.release_duration_s {
                     self.truth.step_back_start_s = Some(t);
-                    let next = if p.behaviour.walks() { Phase::SteppingBack } else { Phase::LoweringArms };
+                    let next = if p.behaviour.walks() {
+                        Phase::SteppingBack
+                    } else {
+                        Phase::LoweringArms
+                    };
                     self.enter(next, t);
                 }
             }
@@ -393,7 +423,8 @@ impl Partner {
         }
 
         // --- squeeze answer to the robot (first-order lag) ---
-        let wanted = (p.squeeze_strength + p.response_gain * obs.felt_squeeze_n / RESPONSE_REFERENCE_N)
+        let wanted = (p.squeeze_strength
+            + p.response_gain * obs.felt_squeeze_n / RESPONSE_REFERENCE_N)
             .clamp(0.0, 1.0);
         if self.phase == Phase::Holding {
             let a = (dt / p.response_time_s).min(1.0);
@@ -411,12 +442,17 @@ impl Partner {
                 let arms_up = self.truth.arm_raise_end_s.is_some();
                 let near = obs.chest_gap_m.is_some_and(|g| g <= ARMS_UP_GAP_M);
                 // Slow down over the last steps, as people do before an embrace.
-                let slow = obs
-                    .chest_gap_m
-                    .map_or(1.0, |g| (g / SLOWDOWN_GAP_M).clamp(ARRIVAL_SPEED_FRACTION, 1.0));
-                let v = if arms_up || !near { p.walk_speed_m_s * slow } else { 0.0 };
+                let slow = obs.chest_gap_m.map_or(1.0, |g| {
+                    (g / SLOWDOWN_GAP_M).clamp(ARRIVAL_SPEED_FRACTION, 1.0)
+                });
+                let v = if arms_up || !near {
+                    p.walk_speed_m_s * slow
+                } else {
+                    0.0
+                };
                 self.drive_target_m = (self.drive_target_m + v * dt).min(MAX_WALK_M);
-                self.body.set_drive(world, self.drive_target_m, v, walk_force);
+                self.body
+                    .set_drive(world, self.drive_target_m, v, walk_force);
             }
             Phase::Wrapping | Phase::Holding if self.contact_walked_m.is_some() => {
                 let c = self.contact_walked_m.unwrap_or(walked);
@@ -426,10 +462,17 @@ impl Partner {
             Phase::SteppingBack => {
                 let end = self.release_walked_m - p.step_back_m;
                 self.drive_target_m = (self.drive_target_m - p.walk_speed_m_s * dt).max(end);
-                let v = if self.drive_target_m > end { -p.walk_speed_m_s } else { 0.0 };
-                self.body.set_drive(world, self.drive_target_m, v, walk_force);
+                let v = if self.drive_target_m > end {
+                    -p.walk_speed_m_s
+                } else {
+                    0.0
+                };
+                self.body
+                    .set_drive(world, self.drive_target_m, v, walk_force);
             }
-            _ => self.body.set_drive(world, self.drive_target_m, 0.0, walk_force),
+            _ => self
+                .body
+                .set_drive(world, self.drive_target_m, 0.0, walk_force),
         }
 
         // --- arms ---
@@ -439,7 +482,10 @@ impl Partner {
         for (k, side) in [Side::Right, Side::Left].into_iter().enumerate() {
             let (target, level) = match self.phase {
                 Phase::Idle | Phase::Done => (REST, POSTURE_TORQUE),
-                Phase::Waiting | Phase::Approaching | Phase::PausedArmsRaised | Phase::RaisingArms => {
+                Phase::Waiting
+                | Phase::Approaching
+                | Phase::PausedArmsRaised
+                | Phase::RaisingArms => {
                     let s = self
                         .truth
                         .arm_raise_start_s
@@ -456,9 +502,14 @@ impl Partner {
                         if obs.arm_force_n(side) > CONTACT_THRESHOLD_N {
                             self.openness[k] = (self.openness[k] + REFLEX_RATE * dt).min(1.0);
                         }
-                        let s_slow = smoothstep(since / (NO_CONTACT_WRAP_SLOWDOWN * p.wrap_duration_s));
+                        let s_slow =
+                            smoothstep(since / (NO_CONTACT_WRAP_SLOWDOWN * p.wrap_duration_s));
                         let mut w = self.frozen[k].unwrap_or_else(|| {
-                            let s = if self.phase == Phase::Wrapping { s_slow } else { 1.0 };
+                            let s = if self.phase == Phase::Wrapping {
+                                s_slow
+                            } else {
+                                1.0
+                            };
                             lerp3(self.arm_from[k], wrapped(wrap), s)
                         });
                         w[ADDUCTION] -= self.openness[k];
@@ -467,13 +518,20 @@ impl Partner {
                     } else {
                         // Close gently once the robot is near: the wrap slows to a
                         // quarter so the arms meet the robot at a hug's speed.
-                        let rate = if obs.arm_approaching_robot[k] || obs.arm_force_n(side) > CONTACT_THRESHOLD_N {
+                        let rate = if obs.arm_approaching_robot[k]
+                            || obs.arm_force_n(side) > CONTACT_THRESHOLD_N
+                        {
                             NEAR_WRAP_RATE
                         } else {
                             1.0
                         };
-                        self.wrap_progress[k] = (self.wrap_progress[k] + rate * dt / p.wrap_duration_s).min(1.0);
-                        let target = lerp3(self.arm_from_wrap[k], wrapped(wrap), smoothstep(self.wrap_progress[k]));
+                        self.wrap_progress[k] =
+                            (self.wrap_progress[k] + rate * dt / p.wrap_duration_s).min(1.0);
+                        let target = lerp3(
+                            self.arm_from_wrap[k],
+                            wrapped(wrap),
+                            smoothstep(self.wrap_progress[k]),
+                        );
                         if self.phase == Phase::Holding {
                             let ramp = smoothstep(since / SQUEEZE_RAMP_S);
                             (target, WRAP_TORQUE + (self.squeeze - WRAP_TORQUE) * ramp)

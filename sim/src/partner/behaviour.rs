@@ -66,12 +66,18 @@ impl Behaviour {
 
     /// Whether this is one of the five edge cases.
     pub fn is_edge_case(self) -> bool {
-        !matches!(self, Behaviour::StandardHugShort | Behaviour::StandardHugLong)
+        !matches!(
+            self,
+            Behaviour::StandardHugShort | Behaviour::StandardHugLong
+        )
     }
 
     /// Whether the partner walks at all.
     pub fn walks(self) -> bool {
-        !matches!(self, Behaviour::DoingNothing | Behaviour::HuggingAirWithoutMoving)
+        !matches!(
+            self,
+            Behaviour::DoingNothing | Behaviour::HuggingAirWithoutMoving
+        )
     }
 
     /// Whether the partner's hold is the long one.
@@ -204,14 +210,26 @@ impl TrialPlan {
             behaviour,
             walk_speed_m_s: walk,
             start_delay_s: start
-                + if behaviour == Behaviour::DelayBeforeHugging { edge } else { 0.0 },
+                + if behaviour == Behaviour::DelayBeforeHugging {
+                    edge
+                } else {
+                    0.0
+                },
             arm_raise_delay_s: raise_delay,
             arm_raise_duration_s: raise_dur,
             wrap_duration_s: wrap_dur,
-            pause_s: if behaviour == Behaviour::DelayAfterRaisingArms { edge } else { 0.0 },
+            pause_s: if behaviour == Behaviour::DelayAfterRaisingArms {
+                edge
+            } else {
+                0.0
+            },
             squeeze_strength: strength,
             chest_press_n: press,
-            hold_s: if behaviour.long_hold() { long.max(short) } else { short },
+            hold_s: if behaviour.long_hold() {
+                long.max(short)
+            } else {
+                short
+            },
             release_duration_s: release,
             step_back_m: step_back,
             response_gain: habits.response_gain,
@@ -240,7 +258,10 @@ mod tests {
         let a = TrialPlan::draw(&h, Behaviour::StandardHugLong, 3);
         assert_eq!(a, TrialPlan::draw(&h, Behaviour::StandardHugLong, 3));
         assert_ne!(a, TrialPlan::draw(&h, Behaviour::StandardHugLong, 4));
-        let quiet = Habits { trial_noise: 0.0, ..h.clone() };
+        let quiet = Habits {
+            trial_noise: 0.0,
+            ..h.clone()
+        };
         let p = TrialPlan::draw(&quiet, Behaviour::DelayBeforeHugging, 9);
         assert_eq!(p.start_delay_s, h.start_delay_s + h.edge_delay_s);
         assert_eq!(p.hold_s, h.short_hold_s);

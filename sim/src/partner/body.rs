@@ -16,8 +16,8 @@
 //! close the arm towards the body's midline, on either side.
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use rapier3d::prelude::*;
 use rapier3d::prelude::Rotation as Quat;
+use rapier3d::prelude::*;
 
 use super::segments::{BodyGeometry, Side};
 use super::spec::PartnerSpec;
@@ -97,9 +97,16 @@ impl SegmentKind {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SegmentShape {
     /// Capsule between two points.
-    Capsule { a: Point3<f64>, b: Point3<f64>, radius: f64 },
+    Capsule {
+        a: Point3<f64>,
+        b: Point3<f64>,
+        radius: f64,
+    },
     /// Box with rounded edges; the half extents include the corner radius.
-    RoundBox { half_extents: Vector3<f64>, corner_radius: f64 },
+    RoundBox {
+        half_extents: Vector3<f64>,
+        corner_radius: f64,
+    },
     /// Sphere at the frame origin.
     Ball { radius: f64 },
 }
@@ -137,7 +144,10 @@ pub struct PartnerBody {
 
 fn frame_for_axis(origin: Vector3<f64>, axis: Vector3<f64>) -> (Pose, Pose) {
     let rot = Quat::from_rotation_arc(Vec3::X, vec_to_rapier(&axis).normalize());
-    (Pose::from_parts(vec_to_rapier(&origin), rot), Pose::from_parts(Vec3::ZERO, rot))
+    (
+        Pose::from_parts(vec_to_rapier(&origin), rot),
+        Pose::from_parts(Vec3::ZERO, rot),
+    )
 }
 
 fn iso_at(p: Vector3<f64>) -> Isometry3<f64> {
@@ -164,7 +174,11 @@ fn link_coord(world: &PhysicsWorld, h: MultibodyJointHandle, i: usize) -> f64 {
 impl PartnerBody {
     /// Builds the body of `spec` standing at `anchor` (a ground pose: z = 0, rotation
     /// about z only; the partner's forward axis is the anchor's x axis).
-    pub fn spawn(world: &mut PhysicsWorld, spec: &PartnerSpec, anchor: Isometry3<f64>) -> Result<Self> {
+    pub fn spawn(
+        world: &mut PhysicsWorld,
+        spec: &PartnerSpec,
+        anchor: Isometry3<f64>,
+    ) -> Result<Self> {
         spec.validate()?;
         let g = BodyGeometry::new(&spec.body);
         let scale = g.strength_scale();
@@ -188,21 +202,36 @@ impl PartnerBody {
         // stiff, damped spring along the forward axis (soft tissue), so that walking
         // into the robot loads it over tens of milliseconds instead of one step.
         let shell = world.insert_body(
-            RigidBodyBuilder::dynamic().pose(iso_to_rapier(&torso_world)).can_sleep(false),
+            RigidBodyBuilder::dynamic()
+                .pose(iso_to_rapier(&torso_world))
+                .can_sleep(false),
         );
         let c = world.insert_collider(
-            ColliderBuilder::round_cuboid((hx - r) as f32, (hy - r) as f32, (hz - r) as f32, r as f32)
-                .translation(Vec3::new(0.0, 0.0, (g.torso_centre_height_m - g.hip_height_m) as f32))
-                .mass(SHELL_MASS_KG as f32)
-                .friction(0.6)
-                .collision_groups(groups),
+            ColliderBuilder::round_cuboid(
+                (hx - r) as f32,
+                (hy - r) as f32,
+                (hz - r) as f32,
+                r as f32,
+            )
+            .translation(Vec3::new(
+                0.0,
+                0.0,
+                (g.torso_centre_height_m - g.hip_height_m) as f32,
+            ))
+            .mass(SHELL_MASS_KG as f32)
+            .friction(0.6)
+            .collision_groups(groups),
             Some(shell),
         );
         colliders.push((c, SegmentKind::Torso));
 
         let c = world.insert_collider(
             ColliderBuilder::ball(g.head_radius_m as f32)
-                .translation(Vec3::new(0.0, 0.0, (g.head_centre_height_m - g.hip_height_m) as f32))
+                .translation(Vec3::new(
+                    0.0,
+                    0.0,
+                    (g.head_centre_height_m - g.hip_height_m) as f32,
+                ))
                 .mass(g.head_mass_kg as f32)
                 .friction(0.6)
                 .collision_groups(groups),
@@ -210,14 +239,20 @@ impl PartnerBody {
         );
         colliders.push((c, SegmentKind::Head));
 
-        let torso_mass = g.mass_kg - 2.0 * (g.upper_arm_mass_kg + g.forearm_mass_kg + g.hand_mass_kg);
+        let torso_mass =
+            g.mass_kg - 2.0 * (g.upper_arm_mass_kg + g.forearm_mass_kg + g.hand_mass_kg);
         let w = 2.0 * std::f64::consts::PI * DRIVE_HZ;
         let drive_gains = (torso_mass * w * w, 2.0 * DRIVE_ZETA * torso_mass * w);
         let drive_joint = GenericJointBuilder::new(JointAxesMask::LOCKED_PRISMATIC_AXES)
             .local_frame1(iso_to_rapier(&torso_local))
             .local_frame2(Pose::IDENTITY)
             .motor_model(JointAxis::LinX, MotorModel::ForceBased)
-            .motor_position(JointAxis::LinX, 0.0, drive_gains.0 as f32, drive_gains.1 as f32)
+            .motor_position(
+                JointAxis::LinX,
+                0.0,
+                drive_gains.0 as f32,
+                drive_gains.1 as f32,
+            )
             .motor_max_force(JointAxis::LinX, (3.0 * g.mass_kg) as f32)
             .build();
         let drive = world
@@ -227,33 +262,54 @@ impl PartnerBody {
                 reason: "rapier refused the torso drive joint".into(),
             })?;
 
-        let shell_damping = 2.0 * SHELL_DAMPING_RATIO * (SHELL_STIFFNESS_N_M * SHELL_MASS_KG).sqrt();
+        let shell_damping =
+            2.0 * SHELL_DAMPING_RATIO * (SHELL_STIFFNESS_N_M * SHELL_MASS_KG).sqrt();
         let shell_joint = GenericJointBuilder::new(JointAxesMask::LOCKED_PRISMATIC_AXES)
-            .limits(JointAxis::LinX, [-SHELL_TRAVEL_M as f32, SHELL_TRAVEL_M as f32])
+            .limits(
+                JointAxis::LinX,
+                [-SHELL_TRAVEL_M as f32, SHELL_TRAVEL_M as f32],
+            )
             .motor_model(JointAxis::LinX, MotorModel::ForceBased)
-            .motor_position(JointAxis::LinX, 0.0, SHELL_STIFFNESS_N_M as f32, shell_damping as f32)
+            .motor_position(
+                JointAxis::LinX,
+                0.0,
+                SHELL_STIFFNESS_N_M as f32,
+                shell_damping as f32,
+            )
             .motor_max_force(JointAxis::LinX, f32::MAX)
             .build();
-        world.insert_multibody_joint(torso, shell, shell_joint).ok_or_else(|| Error::Invalid {
-            field: "partner".into(),
-            reason: "rapier refused the torso shell joint".into(),
-        })?;
+        world
+            .insert_multibody_joint(torso, shell, shell_joint)
+            .ok_or_else(|| Error::Invalid {
+                field: "partner".into(),
+                reason: "rapier refused the torso shell joint".into(),
+            })?;
 
         let max_torque_nm = REFERENCE_MAX_TORQUE_NM.map(|t| t * scale);
         let mut arms = Vec::with_capacity(2);
         for side in [Side::Right, Side::Left] {
             let s = side.y_sign();
             // In-body positions relative to the torso origin (mid-hip).
-            let shoulder = Vector3::new(0.0, s * g.shoulder_half_width_m, g.shoulder_height_m - g.hip_height_m);
+            let shoulder = Vector3::new(
+                0.0,
+                s * g.shoulder_half_width_m,
+                g.shoulder_height_m - g.hip_height_m,
+            );
             let shoulder_world = torso_world * iso_at(shoulder);
             let link = world.insert_body(
                 RigidBodyBuilder::dynamic()
                     .pose(iso_to_rapier(&shoulder_world))
-                    .additional_mass_properties(MassProperties::new(Vec3::ZERO, 0.1, Vec3::splat(1e-4)))
+                    .additional_mass_properties(MassProperties::new(
+                        Vec3::ZERO,
+                        0.1,
+                        Vec3::splat(1e-4),
+                    ))
                     .can_sleep(false),
             );
             let upper = world.insert_body(
-                RigidBodyBuilder::dynamic().pose(iso_to_rapier(&shoulder_world)).can_sleep(false),
+                RigidBodyBuilder::dynamic()
+                    .pose(iso_to_rapier(&shoulder_world))
+                    .can_sleep(false),
             );
             let (ua_l, ua_r) = (g.upper_arm_length_m, g.upper_arm_radius_m);
             let c = world.insert_collider(
@@ -267,10 +323,19 @@ impl PartnerBody {
                 .collision_groups(groups),
                 Some(upper),
             );
-            colliders.push((c, if s < 0.0 { SegmentKind::RightUpperArm } else { SegmentKind::LeftUpperArm }));
+            colliders.push((
+                c,
+                if s < 0.0 {
+                    SegmentKind::RightUpperArm
+                } else {
+                    SegmentKind::LeftUpperArm
+                },
+            ));
             let elbow_world = shoulder_world * iso_at(Vector3::new(0.0, 0.0, -ua_l));
             let fore = world.insert_body(
-                RigidBodyBuilder::dynamic().pose(iso_to_rapier(&elbow_world)).can_sleep(false),
+                RigidBodyBuilder::dynamic()
+                    .pose(iso_to_rapier(&elbow_world))
+                    .can_sleep(false),
             );
             let (fa_l, fa_r) = (g.forearm_length_m, g.forearm_radius_m);
             let c = world.insert_collider(
@@ -284,7 +349,14 @@ impl PartnerBody {
                 .collision_groups(groups),
                 Some(fore),
             );
-            colliders.push((c, if s < 0.0 { SegmentKind::RightForearm } else { SegmentKind::LeftForearm }));
+            colliders.push((
+                c,
+                if s < 0.0 {
+                    SegmentKind::RightForearm
+                } else {
+                    SegmentKind::LeftForearm
+                },
+            ));
             let (h_l, h_r) = (g.hand_length_m, g.hand_radius_m);
             let c = world.insert_collider(
                 ColliderBuilder::capsule_from_endpoints(
@@ -297,7 +369,14 @@ impl PartnerBody {
                 .collision_groups(groups),
                 Some(fore),
             );
-            colliders.push((c, if s < 0.0 { SegmentKind::RightHand } else { SegmentKind::LeftHand }));
+            colliders.push((
+                c,
+                if s < 0.0 {
+                    SegmentKind::RightHand
+                } else {
+                    SegmentKind::LeftHand
+                },
+            ));
 
             // Joints. Inward = +q on the right arm (y < 0), −q on the left.
             let specs: [(RigidBodyHandle, RigidBodyHandle, Vector3<f64>, Vector3<f64>); 3] = [
@@ -322,18 +401,29 @@ impl PartnerBody {
                     )
                     .motor_max_force(JointAxis::AngX, (0.3 * max_torque_nm[j]) as f32)
                     .build();
-                let h = world.insert_multibody_joint(parent, child, joint).ok_or_else(|| {
-                    Error::Invalid { field: "partner".into(), reason: "rapier refused an arm joint".into() }
-                })?;
+                let h = world
+                    .insert_multibody_joint(parent, child, joint)
+                    .ok_or_else(|| Error::Invalid {
+                        field: "partner".into(),
+                        reason: "rapier refused an arm joint".into(),
+                    })?;
                 joints.push(h);
             }
             let joints: [MultibodyJointHandle; 3] = [joints[0], joints[1], joints[2]];
-            arms.push(Arm { side, upper, fore, joints });
+            arms.push(Arm {
+                side,
+                upper,
+                fore,
+                joints,
+            });
         }
         let left = arms.pop();
         let right = arms.pop();
         let (Some(right), Some(left)) = (right, left) else {
-            return Err(Error::Invalid { field: "partner".into(), reason: "arm construction failed".into() });
+            return Err(Error::Invalid {
+                field: "partner".into(),
+                reason: "arm construction failed".into(),
+            });
         };
         Ok(Self {
             geometry: g,
@@ -397,17 +487,37 @@ impl PartnerBody {
 
     /// Commands the torso drive: target distance along the forward axis (m), target
     /// velocity (m/s) and force limit (N).
-    pub fn set_drive(&self, world: &mut PhysicsWorld, target_m: f64, velocity_m_s: f64, max_force_n: f64) {
+    pub fn set_drive(
+        &self,
+        world: &mut PhysicsWorld,
+        target_m: f64,
+        velocity_m_s: f64,
+        max_force_n: f64,
+    ) {
         let (kp, kd) = self.drive_gains;
         if let Some(link) = link_mut(world, self.drive) {
-            link.joint.data.set_motor(JointAxis::LinX, target_m as f32, velocity_m_s as f32, kp as f32, kd as f32);
-            link.joint.data.set_motor_max_force(JointAxis::LinX, max_force_n.max(0.0) as f32);
+            link.joint.data.set_motor(
+                JointAxis::LinX,
+                target_m as f32,
+                velocity_m_s as f32,
+                kp as f32,
+                kd as f32,
+            );
+            link.joint
+                .data
+                .set_motor_max_force(JointAxis::LinX, max_force_n.max(0.0) as f32);
         }
     }
 
     /// Commands one arm: inward target angles (flexion, adduction, elbow; rad) and
     /// torque limits (N·m).
-    pub fn set_arm(&self, world: &mut PhysicsWorld, side: Side, target_rad: [f64; 3], max_torque_nm: [f64; 3]) {
+    pub fn set_arm(
+        &self,
+        world: &mut PhysicsWorld,
+        side: Side,
+        target_rad: [f64; 3],
+        max_torque_nm: [f64; 3],
+    ) {
         let scale = self.geometry.strength_scale();
         let arm = &self.arms[side_index(side)];
         for j in 0..3 {
@@ -419,7 +529,9 @@ impl PartnerBody {
                     (ARM_KP[j] * scale) as f32,
                     (ARM_KD[j] * scale) as f32,
                 );
-                link.joint.data.set_motor_max_force(JointAxis::AngX, max_torque_nm[j].max(0.0) as f32);
+                link.joint
+                    .data
+                    .set_motor_max_force(JointAxis::AngX, max_torque_nm[j].max(0.0) as f32);
             }
         }
     }
@@ -431,7 +543,11 @@ impl PartnerBody {
     }
 
     fn pose_of(&self, world: &PhysicsWorld, h: RigidBodyHandle) -> Isometry3<f64> {
-        world.bodies.get(h).map(|b| iso_from_rapier(b.position())).unwrap_or(self.anchor_pose)
+        world
+            .bodies
+            .get(h)
+            .map(|b| iso_from_rapier(b.position()))
+            .unwrap_or(self.anchor_pose)
     }
 
     /// World pose of the torso body (origin at the mid-hip).
@@ -443,7 +559,11 @@ impl PartnerBody {
     pub fn chest_front(&self, world: &PhysicsWorld) -> Point3<f64> {
         let g = &self.geometry;
         self.torso_pose(world)
-            * Point3::new(g.chest_front_m(), 0.0, 0.75 * (g.shoulder_height_m - g.hip_height_m))
+            * Point3::new(
+                g.chest_front_m(),
+                0.0,
+                0.75 * (g.shoulder_height_m - g.hip_height_m),
+            )
     }
 
     /// Poses and shapes of all segments, for rendering.
@@ -453,7 +573,12 @@ impl PartnerBody {
         let mut out = vec![
             SegmentPose {
                 kind: SegmentKind::Torso,
-                pose: torso * iso_at(Vector3::new(0.0, 0.0, g.torso_centre_height_m - g.hip_height_m)),
+                pose: torso
+                    * iso_at(Vector3::new(
+                        0.0,
+                        0.0,
+                        g.torso_centre_height_m - g.hip_height_m,
+                    )),
                 shape: SegmentShape::RoundBox {
                     half_extents: Vector3::from(g.torso_half_extents_m),
                     corner_radius: g.torso_corner_radius_m,
@@ -461,8 +586,15 @@ impl PartnerBody {
             },
             SegmentPose {
                 kind: SegmentKind::Head,
-                pose: torso * iso_at(Vector3::new(0.0, 0.0, g.head_centre_height_m - g.hip_height_m)),
-                shape: SegmentShape::Ball { radius: g.head_radius_m },
+                pose: torso
+                    * iso_at(Vector3::new(
+                        0.0,
+                        0.0,
+                        g.head_centre_height_m - g.hip_height_m,
+                    )),
+                shape: SegmentShape::Ball {
+                    radius: g.head_radius_m,
+                },
             },
         ];
         for arm in &self.arms {
@@ -475,17 +607,29 @@ impl PartnerBody {
                 radius: r,
             };
             out.push(SegmentPose {
-                kind: if right { SegmentKind::RightUpperArm } else { SegmentKind::LeftUpperArm },
+                kind: if right {
+                    SegmentKind::RightUpperArm
+                } else {
+                    SegmentKind::LeftUpperArm
+                },
                 pose: upper,
                 shape: capsule(g.upper_arm_length_m, g.upper_arm_radius_m),
             });
             out.push(SegmentPose {
-                kind: if right { SegmentKind::RightForearm } else { SegmentKind::LeftForearm },
+                kind: if right {
+                    SegmentKind::RightForearm
+                } else {
+                    SegmentKind::LeftForearm
+                },
                 pose: fore,
                 shape: capsule(g.forearm_length_m, g.forearm_radius_m),
             });
             out.push(SegmentPose {
-                kind: if right { SegmentKind::RightHand } else { SegmentKind::LeftHand },
+                kind: if right {
+                    SegmentKind::RightHand
+                } else {
+                    SegmentKind::LeftHand
+                },
                 pose: fore * iso_at(Vector3::new(0.0, 0.0, -g.forearm_length_m)),
                 shape: capsule(g.hand_length_m, g.hand_radius_m),
             });
@@ -502,7 +646,11 @@ impl PartnerBody {
             let s = arm.side.y_sign();
             let shoulder = torso * Point3::new(0.0, s * g.shoulder_half_width_m, up);
             let fore = self.pose_of(world, arm.fore);
-            (shoulder, fore * Point3::origin(), fore * Point3::new(0.0, 0.0, -g.forearm_length_m))
+            (
+                shoulder,
+                fore * Point3::origin(),
+                fore * Point3::new(0.0, 0.0, -g.forearm_length_m),
+            )
         };
         let (rs, re, rw) = arm_points(&self.arms[0]);
         let (ls, le, lw) = arm_points(&self.arms[1]);
@@ -528,10 +676,17 @@ fn side_index(side: Side) -> usize {
 
 /// Inward angle → joint coordinate (flexion is the same on both sides).
 fn inward_to_joint(side: Side, joint: usize, q: f64) -> f64 {
-    if joint == FLEXION { q } else { -side.y_sign() * q }
+    if joint == FLEXION {
+        q
+    } else {
+        -side.y_sign() * q
+    }
 }
 
 fn inward_to_joint_limits(side: Side, joint: usize, lim: [f64; 2]) -> [f64; 2] {
-    let (a, b) = (inward_to_joint(side, joint, lim[0]), inward_to_joint(side, joint, lim[1]));
+    let (a, b) = (
+        inward_to_joint(side, joint, lim[0]),
+        inward_to_joint(side, joint, lim[1]),
+    );
     [a.min(b), a.max(b)]
 }

@@ -76,7 +76,9 @@ impl Observation {
                 } else {
                     (pair.collider1, false)
                 };
-                let Some(other_c) = world.colliders.get(other) else { continue };
+                let Some(other_c) = world.colliders.get(other) else {
+                    continue;
+                };
                 if !other_c.collision_groups().memberships.intersects(ROBOT) {
                     continue;
                 }
@@ -112,18 +114,30 @@ impl Observation {
 /// Whether each arm (right, left) has a segment within the margin of the robot:
 /// the segment capsules, inflated by the margin, intersected with ROBOT colliders.
 fn arm_near(world: &PhysicsWorld, body: &PartnerBody, margin_m: f64) -> [bool; 2] {
-    let filter = QueryFilter::default()
-        .groups(InteractionGroups::new(PARTNER, ROBOT, InteractionTestMode::And));
+    let filter = QueryFilter::default().groups(InteractionGroups::new(
+        PARTNER,
+        ROBOT,
+        InteractionTestMode::And,
+    ));
     let mut near = [false; 2];
     for &(handle, kind) in body.colliders() {
-        let Some(k) = kind.side().map(|s| if s == Side::Right { 0 } else { 1 }) else { continue };
+        let Some(k) = kind.side().map(|s| if s == Side::Right { 0 } else { 1 }) else {
+            continue;
+        };
         if near[k] {
             continue;
         }
-        let Some(c) = world.colliders.get(handle) else { continue };
-        let Some(cap) = c.shape().as_capsule() else { continue };
+        let Some(c) = world.colliders.get(handle) else {
+            continue;
+        };
+        let Some(cap) = c.shape().as_capsule() else {
+            continue;
+        };
         let inflated = Capsule::new(cap.segment.a, cap.segment.b, cap.radius + margin_m as f32);
-        near[k] = world.intersect_shape(*c.position(), &inflated, filter).next().is_some();
+        near[k] = world
+            .intersect_shape(*c.position(), &inflated, filter)
+            .next()
+            .is_some();
     }
     near
 }
@@ -133,8 +147,11 @@ fn arm_near(world: &PhysicsWorld, body: &PartnerBody, margin_m: f64) -> [bool; 2
 fn chest_gap(world: &PhysicsWorld, body: &PartnerBody, forward: &Vector3<f64>) -> Option<f64> {
     let g = body.geometry();
     let torso = body.torso_pose(world);
-    let filter = QueryFilter::default()
-        .groups(InteractionGroups::new(PARTNER, ROBOT, InteractionTestMode::And));
+    let filter = QueryFilter::default().groups(InteractionGroups::new(
+        PARTNER,
+        ROBOT,
+        InteractionTestMode::And,
+    ));
     let dir = vec_to_rapier(forward);
     let mut best: Option<f64> = None;
     for frac in [0.2, 0.55, 0.9] {
@@ -152,4 +169,3 @@ fn chest_gap(world: &PhysicsWorld, body: &PartnerBody, forward: &Vector3<f64>) -
     }
     best
 }
-

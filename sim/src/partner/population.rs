@@ -29,7 +29,10 @@ pub struct Measure {
 }
 
 const fn mm(mean: f64, sd: f64) -> Measure {
-    Measure { mean: mean / 1000.0, sd: sd / 1000.0 }
+    Measure {
+        mean: mean / 1000.0,
+        sd: sd / 1000.0,
+    }
 }
 
 /// One sex's row of the ANSUR II table (DESIGN.md §3), converted to m and kg.
@@ -54,7 +57,10 @@ pub const ANSUR_MALE: AnsurRow = AnsurRow {
     upper_arm_length: mm(335.0, 18.0),
     forearm_length: mm(268.0, 15.0),
     hand_length: mm(193.0, 10.0),
-    weight: Measure { mean: 85.5, sd: 14.2 },
+    weight: Measure {
+        mean: 85.5,
+        sd: 14.2,
+    },
 };
 
 /// ANSUR II women.
@@ -66,7 +72,10 @@ pub const ANSUR_FEMALE: AnsurRow = AnsurRow {
     upper_arm_length: mm(311.0, 17.0),
     forearm_length: mm(241.0, 15.0),
     hand_length: mm(181.0, 10.0),
-    weight: Measure { mean: 67.8, sd: 11.0 },
+    weight: Measure {
+        mean: 67.8,
+        sd: 11.0,
+    },
 };
 
 /// The table row of a sex.
@@ -169,8 +178,20 @@ impl Population {
     /// Checks the parameters; errors name the field.
     pub fn validate(&self) -> Result<()> {
         check_range("population.male_fraction", self.male_fraction, 0.0, 1.0, "")?;
-        check_range("population.stature_weight_r", self.stature_weight_r, -0.95, 0.95, "")?;
-        check_range("population.chest_depth_weight_r", self.chest_depth_weight_r, 0.0, 0.99, "")?;
+        check_range(
+            "population.stature_weight_r",
+            self.stature_weight_r,
+            -0.95,
+            0.95,
+            "",
+        )?;
+        check_range(
+            "population.chest_depth_weight_r",
+            self.chest_depth_weight_r,
+            0.0,
+            0.99,
+            "",
+        )?;
         check_range(
             "population.chest_circumference_weight_r",
             self.chest_circumference_weight_r,
@@ -178,7 +199,13 @@ impl Population {
             0.99,
             "",
         )?;
-        check_range("population.limb_stature_r", self.limb_stature_r, 0.0, 0.99, "")
+        check_range(
+            "population.limb_stature_r",
+            self.limb_stature_r,
+            0.0,
+            0.99,
+            "",
+        )
     }
 
     /// One body of the given sex (redrawn until it validates).
@@ -238,7 +265,11 @@ impl Population {
             arm_raise_delay_s: raise_delay,
             arm_raise_duration_s: raise_dur,
             wrap_duration_s: wrap_dur,
-            wrap: if under { WrapStyle::Under } else { WrapStyle::Over },
+            wrap: if under {
+                WrapStyle::Under
+            } else {
+                WrapStyle::Over
+            },
             squeeze_strength: strength,
             chest_press_n: press,
             short_hold_s: short,
@@ -266,7 +297,11 @@ impl Population {
             };
             let body = self.sample_body(sex, &mut rng)?;
             let habits = self.sample_habits(&mut rng);
-            out.push(PartnerSpec { name: format!("p{i:03}"), body, habits });
+            out.push(PartnerSpec {
+                name: format!("p{i:03}"),
+                body,
+                habits,
+            });
         }
         Ok(out)
     }
@@ -344,7 +379,7 @@ mod tests {
     #[test]
     fn correlated2_hits_both_targets() {
         // Population covariance from the coefficients: corr(z, z1) = a + b r12.
-        let (r12, c1, c2) = (0.5, 0.45, 0.5);
+        let (r12, c1, c2): (f64, f64, f64) = (0.5, 0.45, 0.5);
         let det = 1.0 - r12 * r12;
         let a = (c1 - r12 * c2) / det;
         let b = (c2 - r12 * c1) / det;

@@ -155,7 +155,11 @@ pub struct PartnerSpec {
 
 impl Default for PartnerSpec {
     fn default() -> Self {
-        Self { name: "median".into(), body: BodySpec::default(), habits: Habits::default() }
+        Self {
+            name: "median".into(),
+            body: BodySpec::default(),
+            habits: Habits::default(),
+        }
     }
 }
 
@@ -177,12 +181,36 @@ impl BodySpec {
     pub fn validate(&self) -> Result<()> {
         check_range("body.stature_m", self.stature_m, 1.2, 2.2, "m")?;
         check_range("body.weight_kg", self.weight_kg, 35.0, 200.0, "kg")?;
-        check_range("body.biacromial_breadth_m", self.biacromial_breadth_m, 0.25, 0.55, "m")?;
+        check_range(
+            "body.biacromial_breadth_m",
+            self.biacromial_breadth_m,
+            0.25,
+            0.55,
+            "m",
+        )?;
         check_range("body.chest_depth_m", self.chest_depth_m, 0.15, 0.45, "m")?;
-        check_range("body.chest_circumference_m", self.chest_circumference_m, 0.6, 1.7, "m")?;
+        check_range(
+            "body.chest_circumference_m",
+            self.chest_circumference_m,
+            0.6,
+            1.7,
+            "m",
+        )?;
         check_range("body.chest_breadth_m", self.chest_breadth_m, 0.2, 0.6, "m")?;
-        check_range("body.upper_arm_length_m", self.upper_arm_length_m, 0.2, 0.45, "m")?;
-        check_range("body.forearm_length_m", self.forearm_length_m, 0.15, 0.4, "m")?;
+        check_range(
+            "body.upper_arm_length_m",
+            self.upper_arm_length_m,
+            0.2,
+            0.45,
+            "m",
+        )?;
+        check_range(
+            "body.forearm_length_m",
+            self.forearm_length_m,
+            0.15,
+            0.4,
+            "m",
+        )?;
         check_range("body.hand_length_m", self.hand_length_m, 0.12, 0.26, "m")?;
         let arm = self.upper_arm_length_m + self.forearm_length_m + self.hand_length_m;
         let ratio = arm / self.stature_m;
@@ -202,12 +230,42 @@ impl BodySpec {
 impl Habits {
     /// Checks every habit against its documented range.
     pub fn validate(&self) -> Result<()> {
-        check_range("habits.walk_speed_m_s", self.walk_speed_m_s, 0.2, 1.5, "m/s")?;
+        check_range(
+            "habits.walk_speed_m_s",
+            self.walk_speed_m_s,
+            0.2,
+            1.5,
+            "m/s",
+        )?;
         check_range("habits.start_delay_s", self.start_delay_s, 0.0, 5.0, "s")?;
-        check_range("habits.arm_raise_delay_s", self.arm_raise_delay_s, 0.0, 5.0, "s")?;
-        check_range("habits.arm_raise_duration_s", self.arm_raise_duration_s, 0.3, 3.0, "s")?;
-        check_range("habits.wrap_duration_s", self.wrap_duration_s, 0.3, 3.0, "s")?;
-        check_range("habits.squeeze_strength", self.squeeze_strength, 0.0, 1.0, "")?;
+        check_range(
+            "habits.arm_raise_delay_s",
+            self.arm_raise_delay_s,
+            0.0,
+            5.0,
+            "s",
+        )?;
+        check_range(
+            "habits.arm_raise_duration_s",
+            self.arm_raise_duration_s,
+            0.3,
+            3.0,
+            "s",
+        )?;
+        check_range(
+            "habits.wrap_duration_s",
+            self.wrap_duration_s,
+            0.3,
+            3.0,
+            "s",
+        )?;
+        check_range(
+            "habits.squeeze_strength",
+            self.squeeze_strength,
+            0.0,
+            1.0,
+            "",
+        )?;
         check_range("habits.chest_press_n", self.chest_press_n, 0.0, 150.0, "N")?;
         check_range("habits.short_hold_s", self.short_hold_s, 0.3, 5.0, "s")?;
         check_range("habits.long_hold_s", self.long_hold_s, 1.0, 20.0, "s")?;
@@ -220,10 +278,22 @@ impl Habits {
                 ),
             });
         }
-        check_range("habits.release_duration_s", self.release_duration_s, 0.2, 3.0, "s")?;
+        check_range(
+            "habits.release_duration_s",
+            self.release_duration_s,
+            0.2,
+            3.0,
+            "s",
+        )?;
         check_range("habits.step_back_m", self.step_back_m, 0.2, 2.5, "m")?;
         check_range("habits.response_gain", self.response_gain, 0.0, 3.0, "")?;
-        check_range("habits.response_time_s", self.response_time_s, 0.05, 2.0, "s")?;
+        check_range(
+            "habits.response_time_s",
+            self.response_time_s,
+            0.05,
+            2.0,
+            "s",
+        )?;
         check_range("habits.edge_delay_s", self.edge_delay_s, 0.5, 10.0, "s")?;
         check_range("habits.trial_noise", self.trial_noise, 0.0, 0.5, "")?;
         Ok(())
@@ -234,7 +304,10 @@ impl PartnerSpec {
     /// Checks the name, the body and the habits; errors name the field.
     pub fn validate(&self) -> Result<()> {
         if self.name.trim().is_empty() {
-            return Err(Error::Invalid { field: "name".into(), reason: "must not be empty".into() });
+            return Err(Error::Invalid {
+                field: "name".into(),
+                reason: "must not be empty".into(),
+            });
         }
         self.body.validate()?;
         self.habits.validate()
@@ -253,8 +326,10 @@ impl PartnerSpec {
 
     /// This spec as TOML text (a single partner).
     pub fn to_toml_string(&self) -> Result<String> {
-        toml::to_string(self)
-            .map_err(|e| Error::Invalid { field: "partner".into(), reason: e.to_string() })
+        toml::to_string(self).map_err(|e| Error::Invalid {
+            field: "partner".into(),
+            reason: e.to_string(),
+        })
     }
 }
 
@@ -269,8 +344,10 @@ struct PartnerFile {
 /// Reads and validates a partner list (`[[partner]]` array). Errors name the file
 /// and the field, e.g. `partner[2] (p002).body.stature_m`. Names must be unique.
 pub fn read_partners(path: &Path) -> Result<Vec<PartnerSpec>> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
     parse_partners(&text, path)
 }
 
@@ -288,15 +365,18 @@ pub fn parse_partners(text: &str, path: &Path) -> Result<Vec<PartnerSpec>> {
     }
     let mut specs = Vec::with_capacity(file.partner.len());
     for (i, value) in file.partner.into_iter().enumerate() {
-        let spec: PartnerSpec = value
-            .try_into()
-            .map_err(|e: toml::de::Error| parse_err(format!("partner[{i}]"), e.message().to_string()))?;
+        let spec: PartnerSpec = value.try_into().map_err(|e: toml::de::Error| {
+            parse_err(format!("partner[{i}]"), e.message().to_string())
+        })?;
         if let Err(e) = spec.validate() {
             let (field, reason) = match e {
                 Error::Invalid { field, reason } => (field, reason),
                 other => ("?".into(), other.to_string()),
             };
-            return Err(parse_err(format!("partner[{i}] ({}).{field}", spec.name), reason));
+            return Err(parse_err(
+                format!("partner[{i}] ({}).{field}", spec.name),
+                reason,
+            ));
         }
         if specs.iter().any(|s: &PartnerSpec| s.name == spec.name) {
             return Err(parse_err(
@@ -315,8 +395,10 @@ pub fn partners_to_toml(specs: &[PartnerSpec]) -> Result<String> {
     struct Out<'a> {
         partner: &'a [PartnerSpec],
     }
-    toml::to_string(&Out { partner: specs })
-        .map_err(|e| Error::Invalid { field: "partner".into(), reason: e.to_string() })
+    toml::to_string(&Out { partner: specs }).map_err(|e| Error::Invalid {
+        field: "partner".into(),
+        reason: e.to_string(),
+    })
 }
 
 /// Validates and writes a partner list atomically (temporary file in the same
@@ -337,7 +419,10 @@ pub fn write_partners(path: &Path, specs: &[PartnerSpec]) -> Result<()> {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "partners.toml".into());
     let tmp = path.with_file_name(format!(".{file_name}.tmp"));
-    let io = |source| Error::Io { path: path.to_path_buf(), source };
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     std::fs::write(&tmp, text).map_err(io)?;
     std::fs::rename(&tmp, path).map_err(io)
 }

@@ -11,8 +11,10 @@ pub const BOX_CENTRE_Z: f32 = 1.2;
 
 /// An empty world at hugbench's rate and gravity.
 pub fn empty_world() -> PhysicsWorld {
-    let mut w = PhysicsWorld::default();
-    w.gravity = Vec3::new(0.0, 0.0, -9.81);
+    let mut w = PhysicsWorld {
+        gravity: Vec3::new(0.0, 0.0, -9.81),
+        ..Default::default()
+    };
     w.integration_parameters.dt = DT as f32;
     w
 }
@@ -20,9 +22,11 @@ pub fn empty_world() -> PhysicsWorld {
 /// A world with a fixed box robot centred on the origin.
 pub fn box_world() -> (PhysicsWorld, ColliderHandle) {
     let mut w = empty_world();
-    let body = w.insert_body(RigidBodyBuilder::fixed().translation(Vec3::new(0.0, 0.0, BOX_CENTRE_Z)));
+    let body =
+        w.insert_body(RigidBodyBuilder::fixed().translation(Vec3::new(0.0, 0.0, BOX_CENTRE_Z)));
     let c = w.insert_collider(
-        ColliderBuilder::cuboid(BOX_HALF[0], BOX_HALF[1], BOX_HALF[2]).collision_groups(robot_groups()),
+        ColliderBuilder::cuboid(BOX_HALF[0], BOX_HALF[1], BOX_HALF[2])
+            .collision_groups(robot_groups()),
         Some(body),
     );
     (w, c)
