@@ -6,7 +6,7 @@
     <collision><origin xyz="0 0 0.4" rpy="0 0 0"/><geometry><box size="0.3 0.4 0.8"/></geometry></collision>
     <collision><origin xyz="0 0 1.075" rpy="0 0 0"/><geometry><box size="0.3 0.4 0.55"/></geometry></collision>
   </link>
-  <joint name="left_joint_base" type="fixed"><parent link="torso"/><child link="left_link0"/><origin xyz="0.080000000 0.220000000 1.250000000" rpy="-1.570796327 1.570796327 0.000000000"/></joint>
+  <joint name="left_joint_base" type="fixed"><parent link="torso"/><child link="left_link0"/><origin xyz="0.050000000 0.220000000 1.250000000" rpy="-1.570796327 1.570796327 0.000000000"/></joint>
   <link name="left_link0">
     <inertial><origin xyz="-0.075000000 0.000000000 0.060000000" rpy="0 0 0"/><mass value="2.39660"/><inertia ixx="0.006651" ixy="0" ixz="0" iyy="0.006651" iyz="0" izz="0.004314"/></inertial>
     <collision><origin xyz="-0.075000000 0.000000000 0.060000000" rpy="0 0 0"/><geometry><capsule radius="0.1000" length="0.0300"/></geometry></collision>
@@ -17,36 +17,36 @@
   </link>
   <joint name="left_joint1" type="revolute"><parent link="left_link0"/><child link="left_link1"/><origin xyz="0.000000000 0.000000000 0.333000000" rpy="0.000000000 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-2.8973" upper="2.8973" velocity="2.175" effort="87"/></joint>
   <link name="left_link2">
-    <inertial><origin xyz="0.000000000 0.000000000 0.000000000" rpy="0 0 0"/><mass value="2.54200"/><inertia ixx="0.014489" ixy="0" ixz="0" iyy="0.014489" iyz="0" izz="0.004576"/></inertial>
-    <collision><origin xyz="0.000000000 0.000000000 0.000000000" rpy="0 0 0"/><geometry><capsule radius="0.1000" length="0.1200"/></geometry></collision>
+    <inertial><origin xyz="0.000000000 0.000000000 0.000000000" rpy="0 0 0"/><mass value="2.54200"/><inertia ixx="0.005338" ixy="0" ixz="0" iyy="0.005338" iyz="0" izz="0.004576"/></inertial>
+    <collision><origin xyz="0.000000000 0.000000000 0.000000000" rpy="0 0 0"/><geometry><capsule radius="0.1000" length="0.0000"/></geometry></collision>
   </link>
   <joint name="left_joint2" type="revolute"><parent link="left_link1"/><child link="left_link2"/><origin xyz="0.000000000 0.000000000 0.000000000" rpy="-1.570796327 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-1.7628" upper="1.7628" velocity="2.175" effort="87"/></joint>
   <link name="left_link3">
-    <inertial><origin xyz="0.000000000 0.000000000 -0.135000000" rpy="0 0 0"/><mass value="2.25130"/><inertia ixx="0.025008" ixy="0" ixz="0" iyy="0.025008" iyz="0" izz="0.004052"/></inertial>
-    <collision><origin xyz="0.000000000 0.000000000 -0.135000000" rpy="0 0 0"/><geometry><capsule radius="0.1000" length="0.2300"/></geometry></collision>
+    <inertial><origin xyz="0.000000000 0.000000000 -0.150000000" rpy="0 0 0"/><mass value="2.25130"/><inertia ixx="0.021237" ixy="0" ixz="0" iyy="0.021237" iyz="0" izz="0.004052"/></inertial>
+    <collision><origin xyz="0.000000000 0.000000000 -0.150000000" rpy="0 0 0"/><geometry><capsule radius="0.1000" length="0.2000"/></geometry></collision>
   </link>
   <joint name="left_joint3" type="revolute"><parent link="left_link2"/><child link="left_link3"/><origin xyz="0.000000000 -0.316000000 0.000000000" rpy="1.570796327 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-2.8973" upper="2.8973" velocity="2.175" effort="87"/></joint>
   <link name="left_link4">
-    <inertial><origin xyz="0.000000000 0.000000000 0.000000000" rpy="0 0 0"/><mass value="2.20370"/><inertia ixx="0.012561" ixy="0" ixz="0" iyy="0.012561" iyz="0" izz="0.003967"/></inertial>
-    <collision><origin xyz="0.000000000 0.000000000 0.000000000" rpy="0 0 0"/><geometry><capsule radius="0.1000" length="0.1200"/></geometry></collision>
+    <inertial><origin xyz="0.000000000 0.000000000 0.000000000" rpy="0 0 0"/><mass value="2.20370"/><inertia ixx="0.002057" ixy="0" ixz="0" iyy="0.002057" iyz="0" izz="0.001763"/></inertial>
+    <collision><origin xyz="0.000000000 0.000000000 0.000000000" rpy="0 0 0"/><geometry><capsule radius="0.0800" length="0.0000"/></geometry></collision>
   </link>
   <joint name="left_joint4" type="revolute"><parent link="left_link3"/><child link="left_link4"/><origin xyz="0.082500000 0.000000000 0.000000000" rpy="1.570796327 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-3.0718" upper="-0.0698" velocity="2.175" effort="87"/></joint>
   <link name="left_link5">
-    <inertial><origin xyz="0.000000000 0.000000000 -0.185000000" rpy="0 0 0"/><mass value="2.28550"/><inertia ixx="0.037273" ixy="0" ixz="0" iyy="0.037273" iyz="0" izz="0.004114"/></inertial>
-    <collision><origin xyz="0.000000000 0.000000000 -0.185000000" rpy="0 0 0"/><geometry><capsule radius="0.1000" length="0.3100"/></geometry></collision>
+    <inertial><origin xyz="0.000000000 0.000000000 -0.180000000" rpy="0 0 0"/><mass value="2.28550"/><inertia ixx="0.029559" ixy="0" ixz="0" iyy="0.029559" iyz="0" izz="0.004114"/></inertial>
+    <collision><origin xyz="0.000000000 0.000000000 -0.180000000" rpy="0 0 0"/><geometry><capsule radius="0.1000" length="0.2600"/></geometry></collision>
   </link>
   <joint name="left_joint5" type="revolute"><parent link="left_link4"/><child link="left_link5"/><origin xyz="-0.082500000 0.384000000 0.000000000" rpy="-1.570796327 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-2.8973" upper="2.8973" velocity="2.61" effort="12"/></joint>
   <link name="left_link6">
-    <inertial><origin xyz="0.000000000 0.000000000 -0.030000000" rpy="0 0 0"/><mass value="1.35300"/><inertia ixx="0.004499" ixy="0" ixz="0" iyy="0.004499" iyz="0" izz="0.001691"/></inertial>
-    <collision><origin xyz="0.000000000 0.000000000 -0.030000000" rpy="0 0 0"/><geometry><capsule radius="0.0900" length="0.0800"/></geometry></collision>
+    <inertial><origin xyz="0.000000000 0.000000000 0.000000000" rpy="0 0 0"/><mass value="1.35300"/><inertia ixx="0.000710" ixy="0" ixz="0" iyy="0.000710" iyz="0" izz="0.000609"/></inertial>
+    <collision><origin xyz="0.000000000 0.000000000 0.000000000" rpy="0 0 0"/><geometry><capsule radius="0.0700" length="0.0000"/></geometry></collision>
   </link>
   <joint name="left_joint6" type="revolute"><parent link="left_link5"/><child link="left_link6"/><origin xyz="0.000000000 0.000000000 0.000000000" rpy="1.570796327 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-0.0175" upper="3.7525" velocity="2.61" effort="12"/></joint>
   <link name="left_link7">
-    <inertial><origin xyz="0.000000000 0.000000000 0.100000000" rpy="0 0 0"/><mass value="0.35973"/><inertia ixx="0.002494" ixy="0" ixz="0" iyy="0.002494" iyz="0" izz="0.000288"/></inertial>
-    <collision><origin xyz="0.000000000 0.000000000 0.100000000" rpy="0 0 0"/><geometry><capsule radius="0.0800" length="0.2000"/></geometry></collision>
+    <inertial><origin xyz="0.000000000 0.000000000 0.170000000" rpy="0 0 0"/><mass value="0.35973"/><inertia ixx="0.001871" ixy="0" ixz="0" iyy="0.001871" iyz="0" izz="0.000288"/></inertial>
+    <collision><origin xyz="0.000000000 0.000000000 0.170000000" rpy="0 0 0"/><geometry><capsule radius="0.0800" length="0.1600"/></geometry></collision>
   </link>
   <joint name="left_joint7" type="revolute"><parent link="left_link6"/><child link="left_link7"/><origin xyz="0.088000000 0.000000000 0.000000000" rpy="1.570796327 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-2.8973" upper="2.8973" velocity="2.61" effort="12"/></joint>
-  <joint name="right_joint_base" type="fixed"><parent link="torso"/><child link="right_link0"/><origin xyz="0.080000000 -0.220000000 1.250000000" rpy="1.570796327 1.570796327 0.000000000"/></joint>
+  <joint name="right_joint_base" type="fixed"><parent link="torso"/><child link="right_link0"/><origin xyz="0.050000000 -0.220000000 1.250000000" rpy="1.570796327 1.570796327 0.000000000"/></joint>
   <link name="right_link0">
     <inertial><origin xyz="-0.075000000 0.000000000 0.060000000" rpy="0 0 0"/><mass value="2.39660"/><inertia ixx="0.006651" ixy="0" ixz="0" iyy="0.006651" iyz="0" izz="0.004314"/></inertial>
     <collision><origin xyz="-0.075000000 0.000000000 0.060000000" rpy="0 0 0"/><geometry><capsule radius="0.1000" length="0.0300"/></geometry></collision>
@@ -57,33 +57,33 @@
   </link>
   <joint name="right_joint1" type="revolute"><parent link="right_link0"/><child link="right_link1"/><origin xyz="0.000000000 0.000000000 0.333000000" rpy="0.000000000 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-2.8973" upper="2.8973" velocity="2.175" effort="87"/></joint>
   <link name="right_link2">
-    <inertial><origin xyz="0.000000000 0.000000000 0.000000000" rpy="0 0 0"/><mass value="2.54200"/><inertia ixx="0.014489" ixy="0" ixz="0" iyy="0.014489" iyz="0" izz="0.004576"/></inertial>
-    <collision><origin xyz="0.000000000 0.000000000 0.000000000" rpy="0 0 0"/><geometry><capsule radius="0.1000" length="0.1200"/></geometry></collision>
+    <inertial><origin xyz="0.000000000 0.000000000 0.000000000" rpy="0 0 0"/><mass value="2.54200"/><inertia ixx="0.005338" ixy="0" ixz="0" iyy="0.005338" iyz="0" izz="0.004576"/></inertial>
+    <collision><origin xyz="0.000000000 0.000000000 0.000000000" rpy="0 0 0"/><geometry><capsule radius="0.1000" length="0.0000"/></geometry></collision>
   </link>
   <joint name="right_joint2" type="revolute"><parent link="right_link1"/><child link="right_link2"/><origin xyz="0.000000000 0.000000000 0.000000000" rpy="-1.570796327 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-1.7628" upper="1.7628" velocity="2.175" effort="87"/></joint>
   <link name="right_link3">
-    <inertial><origin xyz="0.000000000 0.000000000 -0.135000000" rpy="0 0 0"/><mass value="2.25130"/><inertia ixx="0.025008" ixy="0" ixz="0" iyy="0.025008" iyz="0" izz="0.004052"/></inertial>
-    <collision><origin xyz="0.000000000 0.000000000 -0.135000000" rpy="0 0 0"/><geometry><capsule radius="0.1000" length="0.2300"/></geometry></collision>
+    <inertial><origin xyz="0.000000000 0.000000000 -0.150000000" rpy="0 0 0"/><mass value="2.25130"/><inertia ixx="0.021237" ixy="0" ixz="0" iyy="0.021237" iyz="0" izz="0.004052"/></inertial>
+    <collision><origin xyz="0.000000000 0.000000000 -0.150000000" rpy="0 0 0"/><geometry><capsule radius="0.1000" length="0.2000"/></geometry></collision>
   </link>
   <joint name="right_joint3" type="revolute"><parent link="right_link2"/><child link="right_link3"/><origin xyz="0.000000000 -0.316000000 0.000000000" rpy="1.570796327 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-2.8973" upper="2.8973" velocity="2.175" effort="87"/></joint>
   <link name="right_link4">
-    <inertial><origin xyz="0.000000000 0.000000000 0.000000000" rpy="0 0 0"/><mass value="2.20370"/><inertia ixx="0.012561" ixy="0" ixz="0" iyy="0.012561" iyz="0" izz="0.003967"/></inertial>
-    <collision><origin xyz="0.000000000 0.000000000 0.000000000" rpy="0 0 0"/><geometry><capsule radius="0.1000" length="0.1200"/></geometry></collision>
+    <inertial><origin xyz="0.000000000 0.000000000 0.000000000" rpy="0 0 0"/><mass value="2.20370"/><inertia ixx="0.002057" ixy="0" ixz="0" iyy="0.002057" iyz="0" izz="0.001763"/></inertial>
+    <collision><origin xyz="0.000000000 0.000000000 0.000000000" rpy="0 0 0"/><geometry><capsule radius="0.0800" length="0.0000"/></geometry></collision>
   </link>
   <joint name="right_joint4" type="revolute"><parent link="right_link3"/><child link="right_link4"/><origin xyz="0.082500000 0.000000000 0.000000000" rpy="1.570796327 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-3.0718" upper="-0.0698" velocity="2.175" effort="87"/></joint>
   <link name="right_link5">
-    <inertial><origin xyz="0.000000000 0.000000000 -0.185000000" rpy="0 0 0"/><mass value="2.28550"/><inertia ixx="0.037273" ixy="0" ixz="0" iyy="0.037273" iyz="0" izz="0.004114"/></inertial>
-    <collision><origin xyz="0.000000000 0.000000000 -0.185000000" rpy="0 0 0"/><geometry><capsule radius="0.1000" length="0.3100"/></geometry></collision>
+    <inertial><origin xyz="0.000000000 0.000000000 -0.180000000" rpy="0 0 0"/><mass value="2.28550"/><inertia ixx="0.029559" ixy="0" ixz="0" iyy="0.029559" iyz="0" izz="0.004114"/></inertial>
+    <collision><origin xyz="0.000000000 0.000000000 -0.180000000" rpy="0 0 0"/><geometry><capsule radius="0.1000" length="0.2600"/></geometry></collision>
   </link>
   <joint name="right_joint5" type="revolute"><parent link="right_link4"/><child link="right_link5"/><origin xyz="-0.082500000 0.384000000 0.000000000" rpy="-1.570796327 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-2.8973" upper="2.8973" velocity="2.61" effort="12"/></joint>
   <link name="right_link6">
-    <inertial><origin xyz="0.000000000 0.000000000 -0.030000000" rpy="0 0 0"/><mass value="1.35300"/><inertia ixx="0.004499" ixy="0" ixz="0" iyy="0.004499" iyz="0" izz="0.001691"/></inertial>
-    <collision><origin xyz="0.000000000 0.000000000 -0.030000000" rpy="0 0 0"/><geometry><capsule radius="0.0900" length="0.0800"/></geometry></collision>
+    <inertial><origin xyz="0.000000000 0.000000000 0.000000000" rpy="0 0 0"/><mass value="1.35300"/><inertia ixx="0.000710" ixy="0" ixz="0" iyy="0.000710" iyz="0" izz="0.000609"/></inertial>
+    <collision><origin xyz="0.000000000 0.000000000 0.000000000" rpy="0 0 0"/><geometry><capsule radius="0.0700" length="0.0000"/></geometry></collision>
   </link>
   <joint name="right_joint6" type="revolute"><parent link="right_link5"/><child link="right_link6"/><origin xyz="0.000000000 0.000000000 0.000000000" rpy="1.570796327 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-0.0175" upper="3.7525" velocity="2.61" effort="12"/></joint>
   <link name="right_link7">
-    <inertial><origin xyz="0.000000000 0.000000000 0.100000000" rpy="0 0 0"/><mass value="0.35973"/><inertia ixx="0.002494" ixy="0" ixz="0" iyy="0.002494" iyz="0" izz="0.000288"/></inertial>
-    <collision><origin xyz="0.000000000 0.000000000 0.100000000" rpy="0 0 0"/><geometry><capsule radius="0.0800" length="0.2000"/></geometry></collision>
+    <inertial><origin xyz="0.000000000 0.000000000 0.170000000" rpy="0 0 0"/><mass value="0.35973"/><inertia ixx="0.001871" ixy="0" ixz="0" iyy="0.001871" iyz="0" izz="0.000288"/></inertial>
+    <collision><origin xyz="0.000000000 0.000000000 0.170000000" rpy="0 0 0"/><geometry><capsule radius="0.0800" length="0.1600"/></geometry></collision>
   </link>
   <joint name="right_joint7" type="revolute"><parent link="right_link6"/><child link="right_link7"/><origin xyz="0.088000000 0.000000000 0.000000000" rpy="1.570796327 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-2.8973" upper="2.8973" velocity="2.61" effort="12"/></joint>
 </robot>

@@ -23,7 +23,8 @@ use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 const FOAM: f64 = 0.04;
 const PAD_PROUD: f64 = 0.008;
 const PAD_THICK: f64 = 0.02;
-const SHOULDER: [f64; 3] = [0.08, 0.22, 1.25];
+// x = 0.05 keeps the shoulder foam (r 0.1 about the base) behind the chest pads (x ≥ 0.15).
+const SHOULDER: [f64; 3] = [0.05, 0.22, 1.25];
 
 struct PandaJoint {
     xyz: [f64; 3],
@@ -112,8 +113,11 @@ fn panda() -> [PandaJoint; 7] {
     ]
 }
 
-/// Padded capsule of link i (centre, radius, cylinder length along link z); index 0 is link0
-/// (along x in Franka's model; here a sphere-ish capsule along z is enough: it sits in the torso).
+/// Padded capsule of link i (centre, bare radius, cylinder length along link z); index 0
+/// is link0. Joint housings are spheres (length 0) no wider than the tubes they join, so
+/// that no foam stands proud of a pad (rapier_notes pitfall 4): the shoulder (link2)
+/// sits on the upper-arm axis, the elbow (link4) and wrist (link6) spheres are small
+/// enough to stay below the neighbouring pads.
 struct Cap {
     centre: [f64; 3],
     bare_radius: f64,
@@ -121,25 +125,26 @@ struct Cap {
 }
 
 fn caps() -> [Cap; 8] {
-    let c = |centre, bare_radius, length| Cap {
-        centre,
-        bare_radius,
-        length,
-    };
+    let c = |centre, bare_radius, length| Cap { centre, bare_radius, length };
     [
         c([-0.075, 0.0, 0.06], 0.06, 0.03),
         c([0.0, 0.0, -0.1915], 0.06, 0.283),
-        c([0.0, 0.0, 0.0], 0.06, 0.12),
-        // Upper arm tube, shoulder side of link3 (link3 origin is at elbow level).
-        c([0.0, 0.0, -0.135], 0.06, 0.23),
-        c([0.0, 0.0, 0.0], 0.06, 0.12),
-        // Forearm tube from near the elbow to near the wrist.
-        c([0.0, 0.0, -0.185], 0.06, 0.31),
-        c([0.0, 0.0, -0.03], 0.05, 0.08),
-        // Padded hand (mitten) from the wrist past the flange (0.107).
-        c([0.0, 0.0, 0.10], 0.04, 0.20),
+        c([0.0, 0.0, 0.0], 0.06, 0.0),
+        // Upper arm tube (link3 origin is at elbow level, the shoulder at z = −0.316).
+        c([0.0, 0.0, -0.15], 0.06, 0.20),
+        c([0.0, 0.0, 0.0], 0.04, 0.0),
+        // Forearm tube (link5 origin is at the wrist, the elbow at z = −0.384).
+        c([0.0, 0.0, -0.18], 0.06, 0.26),
+        c([0.0, 0.0, 0.0], 0.03, 0.0),
+        // Padded hand (mitten) beyond the wrist housing, past the flange (0.107).
+        c([0.0, 0.0, 0.17], 0.04, 0.16),
     ]
 }
+
+/// Pad stretches along link z (m): hand on link7, forearm halves on link5, upper arm on link3.
+const HAND_PADS: (f64, f64) = (0.09, 0.25);
+const FOREARM_PADS: (f64, f64, f64) = (-0.30, -0.175, -0.05);
+const UPPER_ARM_PADS: (f64, f64) = (-0.21, -0.08);
 
 fn rpy(r: &Rotation3<f64>) -> [f64; 3] {
     let (a, b, c) = UnitQuaternion::from_rotation_matrix(r).euler_angles();
@@ -292,52 +297,11 @@ fn main() -> std::io::Result<()> {
         }
         let c = caps();
         let r = |k: usize| c[k].bare_radius + FOAM;
-        let span = |k: usize| {
-            (
-                c[k].centre[2] - c[k].length / 2.0,
-                c[k].centre[2] + c[k].length / 2.0,
-            )
-        };
-        let (h0, h1) = span(7);
-        prism(
-            &mut pads,
-            &format!("{side}_link7"),
-            &format!("{side}_hand"),
-            4,
-            r(7),
-            (h0, h1),
-            0.0,
-        );
-        let (f0, f1) = span(5);
-        let fm = (f0 + f1) / 2.0;
-        prism(
-            &mut pads,
-            &format!("{side}_link5"),
-            &format!("{side}_forearm_distal"),
-            4,
-            r(5),
-            (fm, f1),
-            0.0,
-        );
-        prism(
-            &mut pads,
-            &format!("{side}_link5"),
-            &format!("{side}_forearm_proximal"),
-            4,
-            r(5),
-            (f0, fm),
-            0.0,
-        );
-        let (a0, a1) = span(3);
-        prism(
-            &mut pads,
-            &format!("{side}_link3"),
-            &format!("{side}_upper_arm"),
-            5,
-            r(3),
-            (a0, a1),
-            0.0,
-        );
+        let (f0, fm, f1) = FOREARM_PADS;
+        prism(&mut pads, &format!("{side}_link7"), &format!("{side}_hand"), 4, r(7), HAND_PADS, 0.0);
+        prism(&mut pads, &format!("{side}_link5"), &format!("{side}_forearm_distal"), 4, r(5), (fm, f1), 0.0);
+        prism(&mut pads, &format!("{side}_link5"), &format!("{side}_forearm_proximal"), 4, r(5), (f0, fm), 0.0);
+        prism(&mut pads, &format!("{side}_link3"), &format!("{side}_upper_arm"), 5, r(3), UPPER_ARM_PADS, 0.0);
     }
     u.push_str("</robot>\n");
     grid(&mut pads, "chest", 0.15, 1.0, 4, 0.80, 1.35);

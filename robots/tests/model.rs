@@ -80,7 +80,7 @@ fn arms_mirror_each_other() {
 }
 
 /// Rest pose: hands below the shoulders and in front of the torso front face.
-/// Closed embrace (left j = −1.45, 1.5, 0, −1.0, 0, 2.2, 0, right mirrored): the forearms
+/// Closed embrace ([`robots::EMBRACE_LEFT`], right mirrored): the forearms
 /// and hands close in front of the chest with room for a 0.25–0.45 m deep torso.
 #[test]
 fn rest_hangs_forward_and_embrace_encircles_a_torso() {

@@ -2,6 +2,7 @@
 //! partners, the overhead camera and pose estimator, the scripted operator, and
 //! episode recording. See `conventions` for frames, rates and collision groups.
 
+pub mod calibration;
 pub mod camera;
 pub mod conventions;
 pub mod convert;

@@ -67,7 +67,13 @@ fn mass_resting_on_a_pad_reads_m_g() {
         .position(|s| s.name == "left_hand_1")
         .unwrap();
     for m in [0.5, 2.0] {
-        let mut w = RobotWorld::with_q(&model, &SimConfig::default(), &q).unwrap();
+        // Full Panda torques so the wrist (12 N·m) holds the load still: the oracle
+        // needs static equilibrium.
+        let cfg = SimConfig {
+            torque_scale: 1.0,
+            ..SimConfig::default()
+        };
+        let mut w = RobotWorld::with_q(&model, &cfg, &q).unwrap();
         let pose = model.sensor_poses(&q).unwrap()[idx];
         let pad = &model.sensors()[idx];
         let mut iso = pose;
@@ -106,6 +112,8 @@ fn mass_resting_on_a_pad_reads_m_g() {
         let avg = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
         let (fs, fl) = (avg(&solver), avg(&lagged));
         assert!(nz > 0.95, "pad not facing up: n_z = {nz}");
+        let qd_max = w.qd().iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        assert!(qd_max < 1e-2, "arm still moving: {qd_max} rad/s");
         assert!(
             (fs - want).abs() < 0.02 * want,
             "m = {m}: solver {fs} N vs m·g·n_z {want} N"

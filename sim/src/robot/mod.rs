@@ -47,6 +47,8 @@ pub struct RobotWorld {
     /// Sum of pad forces since the last [`RobotWorld::take_mean_pad_forces`].
     force_sum: [f64; SENSOR_COUNT],
     force_steps: u32,
+    /// Joint angles before the last step (for [`RobotWorld::qd`]).
+    q_prev: Vec<f64>,
     steps: u64,
     wall: Duration,
 }
@@ -82,6 +84,7 @@ impl RobotWorld {
             targets: q0,
             force_sum: [0.0; SENSOR_COUNT],
             force_steps: 0,
+            q_prev: Vec::new(),
             steps: 0,
             wall: Duration::ZERO,
         })
@@ -134,6 +137,7 @@ impl RobotWorld {
     pub fn reset_q(&mut self, q: &[f64]) -> Result<()> {
         let q = clamp_q(&self.model, q)?;
         build::set_coordinates(&mut self.physics, &self.built.dof_joint, &q);
+        self.q_prev.clear();
         self.set_dof_targets(&q)
     }
 
@@ -145,6 +149,7 @@ impl RobotWorld {
     /// Advance one physics step and accumulate pad forces.
     pub fn step(&mut self) {
         let t0 = Instant::now();
+        self.q_prev = self.q();
         self.physics.step();
         let f = self.pad_forces_n();
         for (s, v) in self.force_sum.iter_mut().zip(f) {
@@ -172,14 +177,27 @@ impl RobotWorld {
 
     /// Joint angles (rad, per dof).
     pub fn q(&self) -> Vec<f64> {
-        self.joint_values(|mb, link| {
-            let _ = mb;
-            link.joint().coords()[3] as f64
-        })
+        self.joint_values(|_, link| link.joint().coords()[3] as f64)
     }
 
-    /// Joint velocities (rad/s, per dof).
+    /// Joint velocities (rad/s, per dof) over the last step: (q − q_before) / dt; zero
+    /// before the first step and after [`RobotWorld::reset_q`]. (Rapier's internal
+    /// multibody velocities keep a solver residual under steady contact load while the
+    /// joints stand still, so the finite difference is the honest motion.)
     pub fn qd(&self) -> Vec<f64> {
+        if self.q_prev.len() != self.model.dof() {
+            return vec![0.0; self.model.dof()];
+        }
+        let dt = self.cfg.dt_s;
+        self.q()
+            .iter()
+            .zip(&self.q_prev)
+            .map(|(a, b)| (a - b) / dt)
+            .collect()
+    }
+
+    /// Rapier's generalized joint velocities (rad/s, per dof), solver residual included.
+    pub fn solver_qd(&self) -> Vec<f64> {
         self.joint_values(|mb, link| mb.joint_velocity(link).get(0).copied().unwrap_or(0.0) as f64)
     }
 

@@ -1,0 +1,39 @@
+//! Calibration: every pad responds monotonically to the probe ladder, crosstalk small.
+
+use robots::RobotModel;
+use sim::calibration::{CalibrationConfig, calibrate};
+
+#[test]
+fn every_sensor_responds_monotonically_with_small_crosstalk() {
+    let model = RobotModel::builtin().unwrap();
+    let cfg = CalibrationConfig::default();
+    let t0 = std::time::Instant::now();
+    let report = calibrate(&model, &cfg).unwrap();
+    println!("{}", report.to_markdown());
+    println!("calibration took {:?}", t0.elapsed());
+    assert_eq!(report.count, 61);
+    assert_eq!(report.groups, 14);
+    assert_eq!(report.sensors.len(), 61);
+    assert!(report.dead.is_empty(), "dead: {:?}", report.dead);
+    let gain = cfg.sensor.gain_n_per_count;
+    for s in &report.sensors {
+        assert!(s.monotonic, "{} not monotonic: {:?}", s.name, s.response);
+        // The top rung reads the probe force through the gain (lag settled, within 5 %).
+        let top = s.response.last().unwrap();
+        let want = top.force_n / gain;
+        assert!(
+            (top.raw - want).abs() < 0.05 * want,
+            "{}: {} counts vs {want}",
+            s.name,
+            top.raw
+        );
+    }
+    assert!(
+        report.crosstalk_max < 0.05,
+        "crosstalk {}",
+        report.crosstalk_max
+    );
+    let json = report.to_json().unwrap();
+    let back: sim::calibration::CalibrationReport = serde_json::from_str(&json).unwrap();
+    assert_eq!(back.count, 61);
+}
