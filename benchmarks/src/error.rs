@@ -6,14 +6,15 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// An operating-system I/O failure on `path` while doing `action`.
-    #[error("{}: cannot {action}: {source}", path.display())]
+    // The OS error is part of the message (not a `source`), so a `{:#}` chain prints it once.
+    #[error("{}: cannot {action}: {io_error}", path.display())]
     Io {
         /// File or directory concerned.
         path: PathBuf,
         /// What was being attempted ("write", "read", "rename to", ...).
         action: &'static str,
         /// Underlying OS error (e.g. "No space left on device").
-        source: std::io::Error,
+        io_error: std::io::Error,
     },
     /// A file exists but its content is wrong: `field` names the offending part.
     #[error("{}: {field}: {reason}", file.display())]
@@ -63,11 +64,11 @@ impl Error {
     }
 
     /// Shorthand for [`Error::Io`].
-    pub fn io(path: impl Into<PathBuf>, action: &'static str, source: std::io::Error) -> Self {
+    pub fn io(path: impl Into<PathBuf>, action: &'static str, io_error: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
             action,
-            source,
+            io_error,
         }
     }
 

@@ -36,7 +36,7 @@ fn record(id: &str, frames: usize, seed: u64) -> DemoRecord {
         id: id.into(),
         participant: format!("train-{}", seed % 4),
         behaviour: "hug_long".into(),
-        kept: seed % 3 != 0,
+        kept: !seed.is_multiple_of(3),
         reason: "test".into(),
         pose,
         pose_conf: conf,
