@@ -16,7 +16,13 @@ fn dataset(demos: usize, dofs: usize, seed: u64) -> Dataset {
     let observed = dofs * 4 / 5;
     let names = (0..dofs).map(|d| format!("dof{d}")).collect();
     let kinds = (0..dofs)
-        .map(|d| if d < observed { DofKind::InputForce } else { DofKind::Joint })
+        .map(|d| {
+            if d < observed {
+                DofKind::InputForce
+            } else {
+                DofKind::Joint
+            }
+        })
         .collect();
     let layout = DofLayout::new(names, kinds).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -36,7 +42,8 @@ fn dataset(demos: usize, dofs: usize, seed: u64) -> Dataset {
 
 fn bench_step(c: &mut Criterion) {
     let mut g = c.benchmark_group("filter_step");
-    g.measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_secs(1));
+    g.measurement_time(Duration::from_secs(4))
+        .warm_up_time(Duration::from_secs(1));
     let cases = [
         ("group_ols_size", 108, 45),
         ("intprim_size", 108, 86),
@@ -48,8 +55,15 @@ fn bench_step(c: &mut Criterion) {
         let data = dataset(e, dofs, 1);
         let model = BipConfig::default().fit(&data).unwrap();
         let test = dataset(1, dofs, 2).demos()[0].clone();
-        let rows: Vec<Vec<f64>> = (0..test.nrows()).map(|t| test.row(t).iter().copied().collect()).collect();
-        let id = format!("{label}/E{}_state{}_obs{}", model.ensemble_size(), model.state_dim(), dofs * 4 / 5);
+        let rows: Vec<Vec<f64>> = (0..test.nrows())
+            .map(|t| test.row(t).iter().copied().collect())
+            .collect();
+        let id = format!(
+            "{label}/E{}_state{}_obs{}",
+            model.ensemble_size(),
+            model.state_dim(),
+            dofs * 4 / 5
+        );
         g.bench_function(BenchmarkId::from_parameter(id), |b| {
             let mut f = model.filter();
             let mut k = 0;
@@ -68,12 +82,17 @@ fn bench_step(c: &mut Criterion) {
 
 fn bench_fit(c: &mut Criterion) {
     let mut g = c.benchmark_group("fit");
-    g.sample_size(10).measurement_time(Duration::from_secs(5)).warm_up_time(Duration::from_secs(1));
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(5))
+        .warm_up_time(Duration::from_secs(1));
     for (label, e, dofs) in [("paper", 108, 100), ("4x_dofs", 108, 400)] {
         let data = dataset(e, dofs, 1);
-        g.bench_function(BenchmarkId::from_parameter(format!("{label}/E{e}_dofs{dofs}")), |b| {
-            b.iter(|| black_box(BipConfig::default().fit(black_box(&data)).unwrap()));
-        });
+        g.bench_function(
+            BenchmarkId::from_parameter(format!("{label}/E{e}_dofs{dofs}")),
+            |b| {
+                b.iter(|| black_box(BipConfig::default().fit(black_box(&data)).unwrap()));
+            },
+        );
     }
     g.finish();
 }

@@ -88,6 +88,10 @@ impl GaussianBasis {
 
     /// Value Σ_b ψ_b(φ) w_b.
     pub fn value(&self, phase: f64, weights: &DVector<f64>) -> f64 {
-        self.eval(phase).iter().zip(weights.iter()).map(|(a, b)| a * b).sum()
+        self.eval(phase)
+            .iter()
+            .zip(weights.iter())
+            .map(|(a, b)| a * b)
+            .sum()
     }
 }

@@ -129,7 +129,10 @@ fn positive(field: &str, v: f64) -> Result<()> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(config_err(field, format!("must be finite and > 0, got {v}")))
+        Err(config_err(
+            field,
+            format!("must be finite and > 0, got {v}"),
+        ))
     }
 }
 
@@ -137,7 +140,10 @@ fn non_negative(field: &str, v: f64) -> Result<()> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
-        Err(config_err(field, format!("must be finite and >= 0, got {v}")))
+        Err(config_err(
+            field,
+            format!("must be finite and >= 0, got {v}"),
+        ))
     }
 }
 
@@ -186,7 +192,10 @@ impl BipConfig {
         }
         if self.features == Features::Group {
             if self.groups.is_empty() {
-                return Err(config_err("groups", "features = group needs at least one group"));
+                return Err(config_err(
+                    "groups",
+                    "features = group needs at least one group",
+                ));
             }
             for (g, grp) in self.groups.iter().enumerate() {
                 if grp.members.is_empty() {
@@ -217,7 +226,12 @@ pub enum Variant {
 
 impl Variant {
     /// All variants in Table I order.
-    pub const ALL: [Variant; 4] = [Variant::All, Variant::Mifs, Variant::Group, Variant::GroupOls];
+    pub const ALL: [Variant; 4] = [
+        Variant::All,
+        Variant::Mifs,
+        Variant::Group,
+        Variant::GroupOls,
+    ];
 
     /// Table label ("All", "MIFS", "Group", "Group + OLS").
     pub fn label(self) -> &'static str {

@@ -97,7 +97,9 @@ pub fn fill_gaps(data: &mut DMatrix<f64>) -> Result<()> {
         let mut col: Vec<f64> = data.column(c).iter().copied().collect();
         let known: Vec<usize> = (0..col.len()).filter(|&t| col[t].is_finite()).collect();
         let (Some(&first), Some(&last)) = (known.first(), known.last()) else {
-            return Err(data_err(format!("column {c} has no finite value to fill from")));
+            return Err(data_err(format!(
+                "column {c} has no finite value to fill from"
+            )));
         };
         for v in col.iter_mut().take(first) {
             *v = data[(first, c)];

@@ -40,14 +40,18 @@ fn subtract_mean(m: &DMatrix<f64>) -> DMatrix<f64> {
 fn lower_inverse(l: &DMatrix<f64>) -> DMatrix<f64> {
     let n = l.nrows();
     let mut x = DMatrix::zeros(n, n);
+    let mut rhs = vec![0.0; n];
     for j in 0..n {
-        x[(j, j)] = 1.0 / l[(j, j)];
-        for i in j + 1..n {
-            let mut s = 0.0;
-            for k in j..i {
-                s += l[(i, k)] * x[(k, j)];
+        // Solve L x = e_j in axpy form so the inner loop walks a contiguous column of L.
+        rhs.iter_mut().for_each(|v| *v = 0.0);
+        rhs[j] = 1.0;
+        for k in j..n {
+            let xk = rhs[k] / l[(k, k)];
+            x[(k, j)] = xk;
+            let col = &l.as_slice()[k * n + k + 1..(k + 1) * n];
+            for (r, lk) in rhs[k + 1..].iter_mut().zip(col) {
+                *r -= lk * xk;
             }
-            x[(i, j)] = -s / l[(i, i)];
         }
     }
     x
@@ -133,7 +137,10 @@ pub fn ensemble_update<R: Rng + ?Sized>(
         return Ok(());
     }
     if let Some(i) = r.iter().position(|v| !(v.is_finite() && *v > 0.0)) {
-        return Err(data_err(format!("R[{i}] = {} must be finite and > 0", r[i])));
+        return Err(data_err(format!(
+            "R[{i}] = {} must be finite and > 0",
+            r[i]
+        )));
     }
     let ha = subtract_mean(hx);
     let mut d = DMatrix::zeros(m, e);
@@ -195,7 +202,13 @@ mod tests {
 
     #[test]
     fn lower_inverse_is_inverse() {
-        let l = DMatrix::from_fn(5, 5, |i, j| if j > i { 0.0 } else { 1.0 + (i * 3 + j) as f64 * 0.1 });
+        let l = DMatrix::from_fn(5, 5, |i, j| {
+            if j > i {
+                0.0
+            } else {
+                1.0 + (i * 3 + j) as f64 * 0.1
+            }
+        });
         let x = lower_inverse(&l);
         assert!((&l * x - DMatrix::identity(5, 5)).norm() < 1e-12);
     }

@@ -125,7 +125,8 @@ impl Filter {
     fn advance(&mut self) {
         let sd = self.process_noise.sqrt();
         for j in 0..self.x.ncols() {
-            let e: f64 = sd * <StandardNormal as Distribution<f64>>::sample(&StandardNormal, &mut self.rng);
+            let e: f64 =
+                sd * <StandardNormal as Distribution<f64>>::sample(&StandardNormal, &mut self.rng);
             let v = self.x[(1, j)];
             self.x[(0, j)] = (self.x[(0, j)] + v + 0.5 * e).clamp(0.0, 1.0);
             self.x[(1, j)] = v + e;
@@ -160,7 +161,11 @@ impl Filter {
         for d in 0..self.layout.len() {
             let p = &psi[self.dof_basis[d]];
             let o = 2 + self.offsets[d];
-            out[d] = p.iter().enumerate().map(|(b, v)| v * self.mean[o + b]).sum();
+            out[d] = p
+                .iter()
+                .enumerate()
+                .map(|(b, v)| v * self.mean[o + b])
+                .sum();
         }
         out
     }

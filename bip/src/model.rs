@@ -102,7 +102,8 @@ impl BipConfig {
             )));
         }
         let raw = data.layout();
-        let uniform = GaussianBasis::uniform(self.basis_count, self.basis_variance, self.basis_max_centre);
+        let uniform =
+            GaussianBasis::uniform(self.basis_count, self.basis_variance, self.basis_max_centre);
         let (features, layout, mifs) = self.feature_map(data, &uniform)?;
         let demos: Vec<DMatrix<f64>> = data
             .demos()
@@ -114,13 +115,24 @@ impl BipConfig {
         let mut dof_basis = vec![0; layout.len()];
         let mut ols = None;
         if let Some(o) = &self.ols {
-            let force: Vec<usize> = (0..layout.len()).filter(|&i| layout.kinds[i].is_force()).collect();
+            let force: Vec<usize> = (0..layout.len())
+                .filter(|&i| layout.kinds[i].is_force())
+                .collect();
             if force.is_empty() {
-                return Err(config_err("ols", "OLS is enabled but the layout has no force DoFs"));
+                return Err(config_err(
+                    "ols",
+                    "OLS is enabled but the layout has no force DoFs",
+                ));
             }
             let cand = GaussianBasis::uniform(o.candidates, o.variance, self.basis_max_centre);
-            let (basis, sel) =
-                select_centres(&demos, &force, &cand, o.phase_samples, o.tolerance, o.max_count)?;
+            let (basis, sel) = select_centres(
+                &demos,
+                &force,
+                &cand,
+                o.phase_samples,
+                o.tolerance,
+                o.max_count,
+            )?;
             ols = Some(OlsReport {
                 centres: basis.centres.clone(),
                 err: sel.err,
@@ -220,7 +232,14 @@ impl BipConfig {
         let feats: Vec<(Column, String, DofKind, Role)> = match self.features {
             Features::All => sensors
                 .iter()
-                .map(|&i| (Column::Copy(i), raw.names[i].clone(), raw.kinds[i], raw.roles[i]))
+                .map(|&i| {
+                    (
+                        Column::Copy(i),
+                        raw.names[i].clone(),
+                        raw.kinds[i],
+                        raw.roles[i],
+                    )
+                })
                 .collect(),
             Features::Mifs => {
                 let outputs = raw.indices_of_kind(DofKind::OperatorForce);
@@ -271,7 +290,14 @@ impl BipConfig {
                 chosen.sort_unstable();
                 chosen
                     .iter()
-                    .map(|&i| (Column::Copy(i), raw.names[i].clone(), raw.kinds[i], raw.roles[i]))
+                    .map(|&i| {
+                        (
+                            Column::Copy(i),
+                            raw.names[i].clone(),
+                            raw.kinds[i],
+                            raw.roles[i],
+                        )
+                    })
                     .collect()
             }
             Features::Group => {
@@ -288,13 +314,21 @@ impl BipConfig {
                         if raw.kinds[i] != DofKind::InputForce {
                             return Err(config_err(
                                 &format!("groups[{g}].members"),
-                                format!("group `{}`: DoF `{m}` is not an input_force DoF", grp.name),
+                                format!(
+                                    "group `{}`: DoF `{m}` is not an input_force DoF",
+                                    grp.name
+                                ),
                             ));
                         }
                         cols.push(i);
                     }
                     let role = raw.roles[cols[0]];
-                    out.push((Column::Max(cols), grp.name.clone(), DofKind::InputForce, role));
+                    out.push((
+                        Column::Max(cols),
+                        grp.name.clone(),
+                        DofKind::InputForce,
+                        role,
+                    ));
                 }
                 out
             }
@@ -314,7 +348,12 @@ impl BipConfig {
                 }
             }
             if raw.kinds[i] != DofKind::InputForce {
-                push(Column::Copy(i), raw.names[i].clone(), raw.kinds[i], raw.roles[i]);
+                push(
+                    Column::Copy(i),
+                    raw.names[i].clone(),
+                    raw.kinds[i],
+                    raw.roles[i],
+                );
             }
         }
         let layout = DofLayout::with_roles(names, kinds, roles)?;

@@ -44,7 +44,7 @@ pub fn ols_select(
         )));
     }
     let energy: f64 = y.iter().map(|v| v * v).sum();
-    if !(energy > 0.0) {
+    if !energy.is_finite() || energy <= 0.0 {
         return Err(data_err(
             "OLS: the target (force DoFs over all demos) is identically zero or not finite",
         ));

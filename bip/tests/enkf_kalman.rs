@@ -49,7 +49,11 @@ fn run(e: usize, seed: u64) -> (f64, f64, f64, f64) {
         let z = DVector::from_fn(4, |_, _| StandardNormal.sample(&mut rng));
         x.set_column(j, &(&mu + &l * z));
     }
-    let h = DMatrix::from_row_slice(3, 4, &[1.0, 0.0, 0.5, 0.0, 0.0, 1.0, 0.0, -1.0, 0.3, 0.3, 0.3, 0.3]);
+    let h = DMatrix::from_row_slice(
+        3,
+        4,
+        &[1.0, 0.0, 0.5, 0.0, 0.0, 1.0, 0.0, -1.0, 0.3, 0.3, 0.3, 0.3],
+    );
     let r_diag = [0.2, 0.5, 0.1];
     let r = DMatrix::from_diagonal(&DVector::from_row_slice(&r_diag));
     let y = DVector::from_vec(vec![1.5, -1.0, 1.2]);
@@ -74,10 +78,16 @@ fn large_ensemble_matches_kalman_filter() {
     // Same prior as the ensemble: the mean is exact (centred perturbations).
     assert!(dm_s < 1e-9, "mean vs KF on the sample prior: {dm_s}");
     // Covariance differs only by perturbation sampling error, O(1/sqrt(E)).
-    assert!(dp_s < 0.03, "relative covariance error vs KF on the sample prior: {dp_s}");
+    assert!(
+        dp_s < 0.03,
+        "relative covariance error vs KF on the sample prior: {dp_s}"
+    );
     // Against the true prior both errors are sampling errors too.
     assert!(dm_t < 0.03, "mean vs KF on the true prior: {dm_t}");
-    assert!(dp_t < 0.05, "relative covariance error vs KF on the true prior: {dp_t}");
+    assert!(
+        dp_t < 0.05,
+        "relative covariance error vs KF on the true prior: {dp_t}"
+    );
 }
 
 #[test]

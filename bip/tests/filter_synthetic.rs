@@ -18,7 +18,11 @@ fn robot(phase: f64, a: f64) -> f64 {
 }
 
 fn layout() -> DofLayout {
-    DofLayout::new(vec!["partner".into(), "robot".into()], vec![DofKind::Pose, DofKind::Joint]).unwrap()
+    DofLayout::new(
+        vec!["partner".into(), "robot".into()],
+        vec![DofKind::Pose, DofKind::Joint],
+    )
+    .unwrap()
 }
 
 fn training(seed: u64) -> Dataset {
@@ -50,7 +54,8 @@ fn run(t: usize, a: f64) -> (f64, f64) {
     let (mut pe, mut ye, mut n) = (0.0, 0.0, 0.0);
     for i in 0..t {
         let p = i as f64 / (t - 1) as f64;
-        f.update(&[partner(p, a) + noise.sample(&mut rng), f64::NAN]).unwrap();
+        f.update(&[partner(p, a) + noise.sample(&mut rng), f64::NAN])
+            .unwrap();
         if i >= t / 5 {
             pe += (f.phase().phase - p).abs();
             ye += (f.predict_controlled(0.0)[0] - robot(p, a)).abs();
@@ -88,7 +93,12 @@ fn lookahead_predicts_the_future() {
         }
     }
     eprintln!("forecast error {} vs {} without look-ahead", e1 / n, e0 / n);
-    assert!(e1 / n < 0.1 && e1 < 0.5 * e0, "forecast error {} vs {} without look-ahead", e1 / n, e0 / n);
+    assert!(
+        e1 / n < 0.1 && e1 < 0.5 * e0,
+        "forecast error {} vs {} without look-ahead",
+        e1 / n,
+        e0 / n
+    );
 }
 
 #[test]
@@ -102,15 +112,24 @@ fn stalled_partner_drives_phase_velocity_to_zero() {
         f.update(&[partner(p, 1.0), f64::NAN]).unwrap();
     }
     let before = f.phase();
-    assert!((before.velocity - nominal).abs() < 0.3 * nominal, "{before:?}");
+    assert!(
+        (before.velocity - nominal).abs() < 0.3 * nominal,
+        "{before:?}"
+    );
     let hold = partner(40.0 / 99.0, 1.0);
     for _ in 0..150 {
         f.update(&[hold, f64::NAN]).unwrap();
     }
     let after = f.phase();
     eprintln!("before stall {before:?}, after {after:?}, nominal {nominal}");
-    assert!(after.velocity.abs() < 0.2 * nominal, "stalled velocity {after:?} (nominal {nominal})");
-    assert!((after.phase - 40.0 / 99.0).abs() < 0.06, "phase drifted: {after:?}");
+    assert!(
+        after.velocity.abs() < 0.2 * nominal,
+        "stalled velocity {after:?} (nominal {nominal})"
+    );
+    assert!(
+        (after.phase - 40.0 / 99.0).abs() < 0.06,
+        "phase drifted: {after:?}"
+    );
 }
 
 #[test]
@@ -129,6 +148,12 @@ fn missing_observations_coast_at_phase_velocity() {
     }
     let b = f.phase();
     // No update: weights untouched, phase advanced by 10 mean velocities (zero-mean noise).
-    assert_eq!(w_before, f.ensemble().rows(2, f.ensemble().nrows() - 2).into_owned());
-    assert!((b.phase - (a.phase + 10.0 * a.velocity)).abs() < 1e-3, "{a:?} -> {b:?}");
+    assert_eq!(
+        w_before,
+        f.ensemble().rows(2, f.ensemble().nrows() - 2).into_owned()
+    );
+    assert!(
+        (b.phase - (a.phase + 10.0 * a.velocity)).abs() < 1e-3,
+        "{a:?} -> {b:?}"
+    );
 }

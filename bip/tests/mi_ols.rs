@@ -29,9 +29,18 @@ fn gaussian_mi_approaches_closed_form() {
         let fine = binned_mi(&x, &y, 40, true);
         // Binning can only lose information (data processing inequality) up to sampling error,
         // and finer bins lose less.
-        assert!(fine <= exact * 1.02 + 0.002, "rho {rho}: fine {fine} > exact {exact}");
-        assert!(coarse <= fine + 0.002, "rho {rho}: coarse {coarse}, fine {fine}");
-        assert!((fine - exact).abs() < 0.05 * exact + 0.005, "rho {rho}: {fine} vs {exact}");
+        assert!(
+            fine <= exact * 1.02 + 0.002,
+            "rho {rho}: fine {fine} > exact {exact}"
+        );
+        assert!(
+            coarse <= fine + 0.002,
+            "rho {rho}: coarse {coarse}, fine {fine}"
+        );
+        assert!(
+            (fine - exact).abs() < 0.05 * exact + 0.005,
+            "rho {rho}: {fine} vs {exact}"
+        );
     }
 }
 
@@ -66,12 +75,21 @@ fn first_pc_recovers_dominant_direction() {
     let t: Vec<f64> = (0..20).map(|i| i as f64 - 9.5).collect();
     let c = DMatrix::from_fn(20, 2, |i, j| {
         let n = 0.01 * ((i * 13) as f64).sin();
-        if j == 0 { 0.6 * t[i] - 0.8 * n } else { 0.8 * t[i] + 0.6 * n }
+        if j == 0 {
+            0.6 * t[i] - 0.8 * n
+        } else {
+            0.8 * t[i] + 0.6 * n
+        }
     });
     let s = first_pc_scores(&c);
     let sign = s[19].signum();
     for i in 0..20 {
-        assert!((s[i] * sign - t[i]).abs() < 0.02, "{i}: {} vs {}", s[i], t[i]);
+        assert!(
+            (s[i] * sign - t[i]).abs() < 0.02,
+            "{i}: {} vs {}",
+            s[i],
+            t[i]
+        );
     }
 }
 
@@ -94,7 +112,13 @@ fn mifs_prefers_informative_over_noise_and_skips_redundant() {
         },
     );
     // The informative and its monotone copy have identical MI; ties go to the lower index.
-    assert_eq!(sel.selected, vec![1], "selection {:?}, relevance {:?}", sel, sel.all_relevance);
+    assert_eq!(
+        sel.selected,
+        vec![1],
+        "selection {:?}, relevance {:?}",
+        sel,
+        sel.all_relevance
+    );
     assert!(sel.all_relevance[1] > 0.3 && sel.all_relevance[0] < 0.07);
     assert_eq!(sel.all_relevance[1], sel.all_relevance[2]);
 }
@@ -109,7 +133,11 @@ fn ols_hand_computed_case() {
     let y = DMatrix::from_column_slice(3, 1, &[1.0, 2.0, 0.0]);
     let s = ols_select(&p, &y, 1e-9, 3).unwrap();
     assert_eq!(s.order, vec![1, 0]);
-    assert!((s.err[0] - 0.9).abs() < 1e-12 && (s.err[1] - 0.1).abs() < 1e-12, "{:?}", s.err);
+    assert!(
+        (s.err[0] - 0.9).abs() < 1e-12 && (s.err[1] - 0.1).abs() < 1e-12,
+        "{:?}",
+        s.err
+    );
     assert!(s.unexplained.abs() < 1e-12);
 
     // Multi-output: add y2 = (0,0,3), trace(YᵀY) = 14.

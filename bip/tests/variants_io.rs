@@ -19,7 +19,16 @@ fn variant_state_dimensions() {
     assert_eq!(g.state_dim(), 2 + (2 + 3 + 1 + 2) * 8);
     assert_eq!(
         g.layout().names,
-        ["pose_x", "pose_y", "g_contact", "g_noise", "g_idle", "joint", "op_l", "op_r"]
+        [
+            "pose_x",
+            "pose_y",
+            "g_contact",
+            "g_noise",
+            "g_idle",
+            "joint",
+            "op_l",
+            "op_r"
+        ]
     );
     let go = fit(Variant::GroupOls);
     let ols = go.report().ols.clone().unwrap();
@@ -29,9 +38,15 @@ fn variant_state_dimensions() {
     assert_eq!(ols.dofs, ["g_contact", "g_noise", "g_idle", "op_l", "op_r"]);
     // All force energy lies in phase [0.4, 0.7]: the chosen centres are there.
     for c in &ols.centres {
-        assert!((0.3..=0.8).contains(c), "OLS centre {c} outside the contact region: {ols:?}");
+        assert!(
+            (0.3..=0.8).contains(c),
+            "OLS centre {c} outside the contact region: {ols:?}"
+        );
     }
-    assert!(ols.err.iter().all(|e| *e > 0.0) && ols.unexplained >= -1e-12, "{ols:?}");
+    assert!(
+        ols.err.iter().all(|e| *e > 0.0) && ols.unexplained >= -1e-12,
+        "{ols:?}"
+    );
 }
 
 #[test]
@@ -40,10 +55,16 @@ fn mifs_selects_contact_sensors() {
     let r = m.report().mifs.clone().unwrap();
     assert_eq!(r.selected[0], "s0", "{r:?}");
     for s in &r.selected {
-        assert!(s == "s0" || s == "s1", "selected a non-contact sensor: {r:?}");
+        assert!(
+            s == "s0" || s == "s1",
+            "selected a non-contact sensor: {r:?}"
+        );
     }
     let rel = |n: &str| r.candidates.iter().find(|c| c.0 == n).unwrap().1;
-    assert!(rel("s0") > 0.3 && rel("s4") == 0.0 && rel("s2") < 0.07, "{r:?}");
+    assert!(
+        rel("s0") > 0.3 && rel("s4") == 0.0 && rel("s2") < 0.07,
+        "{r:?}"
+    );
     assert_eq!(m.state_dim(), 2 + (5 + r.selected.len()) * 8);
 }
 
@@ -79,14 +100,19 @@ fn save_load_round_trip_and_rejections() {
     let json = m.to_json().unwrap();
     let wrong_version = json.replacen("\"format_version\":1", "\"format_version\":99", 1);
     match Model::from_json(&wrong_version, &hug_layout()) {
-        Err(Error::ModelFile { reason, .. }) => assert!(reason.contains("format_version 99"), "{reason}"),
+        Err(Error::ModelFile { reason, .. }) => {
+            assert!(reason.contains("format_version 99"), "{reason}")
+        }
         other => panic!("expected version error, got {other:?}"),
     }
     let mut other = hug_layout();
     other.names[3] = "renamed".into();
     match Model::load(&path, &other) {
         Err(Error::ModelFile { reason, .. }) => {
-            assert!(reason.contains("renamed") && reason.contains("DoF 3"), "{reason}")
+            assert!(
+                reason.contains("renamed") && reason.contains("DoF 3"),
+                "{reason}"
+            )
         }
         other => panic!("expected layout error, got {other:?}"),
     }
@@ -107,7 +133,10 @@ fn bad_data_is_reported_by_demo_and_dof() {
     nan[(4, 3)] = f64::NAN;
     let e = Dataset::new(l.clone(), vec![ok[0].clone(), nan]).unwrap_err();
     let s = e.to_string();
-    assert!(s.contains("demo 1") && s.contains("`s1`") && s.contains("sample 4"), "{s}");
+    assert!(
+        s.contains("demo 1") && s.contains("`s1`") && s.contains("sample 4"),
+        "{s}"
+    );
     assert!(DofLayout::new(vec!["a".into(), "a".into()], vec![DofKind::Pose; 2]).is_err());
     assert!(DofLayout::new(vec!["a".into()], vec![DofKind::Pose; 2]).is_err());
     assert!(hug_dataset(3, 1).subset(&[0, 7]).is_err());
@@ -126,29 +155,71 @@ fn config_validation_names_fields() {
     };
     let d = BipConfig::default();
     assert!(d.validate().is_ok());
-    assert_eq!(field(BipConfig { basis_count: 0, ..d.clone() }), "basis_count");
-    assert_eq!(field(BipConfig { r_floor: 0.0, ..d.clone() }), "r_floor");
-    assert_eq!(field(BipConfig { ensemble_size: Some(1), ..d.clone() }), "ensemble_size");
-    assert_eq!(field(BipConfig { basis_variance: f64::NAN, ..d.clone() }), "basis_variance");
+    assert_eq!(
+        field(BipConfig {
+            basis_count: 0,
+            ..d.clone()
+        }),
+        "basis_count"
+    );
+    assert_eq!(
+        field(BipConfig {
+            r_floor: 0.0,
+            ..d.clone()
+        }),
+        "r_floor"
+    );
+    assert_eq!(
+        field(BipConfig {
+            ensemble_size: Some(1),
+            ..d.clone()
+        }),
+        "ensemble_size"
+    );
+    assert_eq!(
+        field(BipConfig {
+            basis_variance: f64::NAN,
+            ..d.clone()
+        }),
+        "basis_variance"
+    );
     let mut o = d.clone();
-    o.ols = Some(bip::OlsConfig { tolerance: 1.5, ..Default::default() });
+    o.ols = Some(bip::OlsConfig {
+        tolerance: 1.5,
+        ..Default::default()
+    });
     assert_eq!(field(o), "ols.tolerance");
     assert!(Variant::Group.config(&d, &[]).is_err());
     // Unknown fields are rejected; missing ones take defaults.
     assert!(serde_json::from_str::<BipConfig>(r#"{"basis_cont": 3}"#).is_err());
-    let c: BipConfig = serde_json::from_str(r#"{"basis_count": 5, "ols": {"max_count": 3}}"#).unwrap();
-    assert_eq!((c.basis_count, c.ols.unwrap().max_count, c.ridge), (5, 3, d.ridge));
+    let c: BipConfig =
+        serde_json::from_str(r#"{"basis_count": 5, "ols": {"max_count": 3}}"#).unwrap();
+    assert_eq!(
+        (c.basis_count, c.ols.unwrap().max_count, c.ridge),
+        (5, 3, d.ridge)
+    );
     // A group naming a non-sensor DoF is an error naming the group.
     let mut g = hug_groups();
     g[0].members.push("joint".into());
-    let e = Variant::Group.config(&d, &g).unwrap().fit(&hug_dataset(3, 1)).unwrap_err();
-    assert!(e.to_string().contains("g_contact") && e.to_string().contains("joint"), "{e}");
+    let e = Variant::Group
+        .config(&d, &g)
+        .unwrap()
+        .fit(&hug_dataset(3, 1))
+        .unwrap_err();
+    assert!(
+        e.to_string().contains("g_contact") && e.to_string().contains("joint"),
+        "{e}"
+    );
 }
 
 #[test]
 fn ensemble_size_cap_uses_seeded_subset() {
     let data = hug_dataset(12, 2);
-    let cfg = BipConfig { ensemble_size: Some(5), seed: 3, ..Default::default() };
+    let cfg = BipConfig {
+        ensemble_size: Some(5),
+        seed: 3,
+        ..Default::default()
+    };
     let a = cfg.fit(&data).unwrap();
     let b = cfg.fit(&data).unwrap();
     assert_eq!(a.ensemble_size(), 5);

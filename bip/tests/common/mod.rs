@@ -19,7 +19,9 @@ pub fn bump(phase: f64) -> f64 {
 }
 
 pub fn hug_layout() -> DofLayout {
-    let names = ["pose_x", "pose_y", "s0", "s1", "s2", "s3", "s4", "s5", "joint", "op_l", "op_r"];
+    let names = [
+        "pose_x", "pose_y", "s0", "s1", "s2", "s3", "s4", "s5", "joint", "op_l", "op_r",
+    ];
     let kinds = [
         DofKind::Pose,
         DofKind::Pose,
@@ -33,7 +35,11 @@ pub fn hug_layout() -> DofLayout {
         DofKind::OperatorForce,
         DofKind::OperatorForce,
     ];
-    DofLayout::new(names.iter().map(|s| s.to_string()).collect(), kinds.to_vec()).unwrap()
+    DofLayout::new(
+        names.iter().map(|s| s.to_string()).collect(),
+        kinds.to_vec(),
+    )
+    .unwrap()
 }
 
 pub fn hug_groups() -> Vec<SensorGroup> {
@@ -41,7 +47,11 @@ pub fn hug_groups() -> Vec<SensorGroup> {
         name: n.into(),
         members: m.iter().map(|s| s.to_string()).collect(),
     };
-    vec![g("g_contact", &["s0", "s1"]), g("g_noise", &["s2", "s3"]), g("g_idle", &["s4", "s5"])]
+    vec![
+        g("g_contact", &["s0", "s1"]),
+        g("g_noise", &["s2", "s3"]),
+        g("g_idle", &["s4", "s5"]),
+    ]
 }
 
 pub fn hug_demo(t: usize, a: f64, rng: &mut ChaCha8Rng) -> DMatrix<f64> {
