@@ -232,3 +232,57 @@ fn ensemble_size_cap_uses_seeded_subset() {
         assert!((a.initial_ensemble()[(1, k)] - 1.0 / (t - 1.0)).abs() < 1e-15);
     }
 }
+
+#[test]
+fn same_seed_same_results_different_seed_different() {
+    let m = fit(Variant::Group);
+    let m2 = fit(Variant::Group);
+    assert_eq!(m, m2, "training is deterministic");
+    let demo = hug_dataset(1, 77).demos()[0].clone();
+    let run = |seed: u64| {
+        let mut f = m.filter_with_seed(seed);
+        let mut out = Vec::new();
+        for t in 0..demo.nrows() {
+            let row: Vec<f64> = demo.row(t).iter().copied().collect();
+            f.update(&row).unwrap();
+            out.extend(f.predict_controlled(0.05).iter().copied());
+        }
+        out
+    };
+    let a = run(1);
+    assert_eq!(a, run(1));
+    assert_ne!(a, run(2));
+    assert!(a.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn every_variant_predicts_operator_force_from_contact() {
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(123);
+    let (t, a) = (90, 1.2);
+    let demo = hug_demo(t, a, &mut rng);
+    let truth = DMatrix::from_fn(t, 1, |i, _| a * bump(i as f64 / (t - 1) as f64));
+    let mut maes = Vec::new();
+    for v in Variant::ALL {
+        let m = fit(v);
+        let op = m.layout().index_of("op_l").unwrap();
+        // Floor: how well the model's basis for this DoF can represent the truth at all.
+        let basis = m.basis_of(op).unwrap();
+        let w = basis.fit(&truth, m.config().ridge).unwrap();
+        let recon = basis.design(t) * w;
+        let floor = (recon - &truth).abs().mean();
+        let mut f = m.filter();
+        let mut err = 0.0;
+        for i in 0..t {
+            let row: Vec<f64> = demo.row(i).iter().copied().collect();
+            f.update(&row).unwrap();
+            err += (f.predict(0.0)[op] - truth[(i, 0)]).abs();
+        }
+        let mae = err / t as f64;
+        eprintln!("{}: operator force MAE {mae:.4}, basis floor {floor:.4} (peak {a})", v.label());
+        // The filter adds little to the basis' own representation error (peak 1.2).
+        assert!(mae < floor + 0.04, "{}: MAE {mae}, floor {floor}", v.label());
+        maes.push(mae);
+    }
+    // Temporally sparse force: OLS centres on the contact beat the uniform basis.
+    assert!(maes[3] < 0.5 * maes[2], "Group + OLS {} vs Group {}", maes[3], maes[2]);
+}
