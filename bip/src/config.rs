@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, config_err};
 use crate::group::SensorGroup;
+use crate::layout::DofKind;
 
 /// Which input-force (sensor) DoFs enter the model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -74,6 +75,18 @@ impl Default for OlsConfig {
     }
 }
 
+/// A uniform basis for all DoFs of one kind, replacing the default one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KindBasis {
+    /// DoF kind it applies to.
+    pub kind: DofKind,
+    /// Functions per DoF.
+    pub count: usize,
+    /// Variance σ² (phase²).
+    pub variance: f64,
+}
+
 /// Everything `fit` needs. Units: phase is dimensionless in [0, 1]; phase velocity is phase
 /// per sample; R and its floor are in the DoF's own squared units.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -85,6 +98,9 @@ pub struct BipConfig {
     pub basis_variance: f64,
     /// Centres span [0, this] (intprim: 1.01).
     pub basis_max_centre: f64,
+    /// Per-kind uniform bases overriding the default (OLS, when on, still overrides force DoFs).
+    /// MIFS scores sensors on the default basis.
+    pub kind_bases: Vec<KindBasis>,
     /// Per-sample ridge λ/T of the weight fit (ΨᵀΨ + λI) w = Ψᵀy.
     pub ridge: f64,
     /// Sensor feature mode.
@@ -112,6 +128,7 @@ impl Default for BipConfig {
             basis_count: 8,
             basis_variance: 0.05,
             basis_max_centre: 1.01,
+            kind_bases: Vec::new(),
             ridge: 1e-4,
             features: Features::All,
             groups: Vec::new(),
@@ -156,6 +173,21 @@ impl BipConfig {
         positive("basis_variance", self.basis_variance)?;
         positive("basis_max_centre", self.basis_max_centre)?;
         non_negative("ridge", self.ridge)?;
+        for (i, kb) in self.kind_bases.iter().enumerate() {
+            if kb.count == 0 {
+                return Err(config_err(
+                    &format!("kind_bases[{i}].count"),
+                    "must be at least 1",
+                ));
+            }
+            positive(&format!("kind_bases[{i}].variance"), kb.variance)?;
+            if self.kind_bases[..i].iter().any(|o| o.kind == kb.kind) {
+                return Err(config_err(
+                    &format!("kind_bases[{i}].kind"),
+                    format!("{:?} appears twice", kb.kind),
+                ));
+            }
+        }
         non_negative("process_noise", self.process_noise)?;
         positive("r_floor", self.r_floor)?;
         if let Some(e) = self.ensemble_size

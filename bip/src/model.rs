@@ -113,6 +113,17 @@ impl BipConfig {
 
         let mut bases = vec![uniform];
         let mut dof_basis = vec![0; layout.len()];
+        for kb in &self.kind_bases {
+            let b = bases.len();
+            bases.push(GaussianBasis::uniform(
+                kb.count,
+                kb.variance,
+                self.basis_max_centre,
+            ));
+            for d in layout.indices_of_kind(kb.kind) {
+                dof_basis[d] = b;
+            }
+        }
         let mut ols = None;
         if let Some(o) = &self.ols {
             let force: Vec<usize> = (0..layout.len())
@@ -140,7 +151,7 @@ impl BipConfig {
                 dofs: force.iter().map(|&i| layout.names[i].clone()).collect(),
             });
             for &i in &force {
-                dof_basis[i] = 1;
+                dof_basis[i] = bases.len();
             }
             bases.push(basis);
         }

@@ -50,6 +50,28 @@ fn variant_state_dimensions() {
 }
 
 #[test]
+fn per_kind_basis_overrides_default() {
+    let cfg = BipConfig {
+        kind_bases: vec![bip::KindBasis {
+            kind: DofKind::Pose,
+            count: 4,
+            variance: 0.1,
+        }],
+        ..Default::default()
+    };
+    let m = cfg.fit(&hug_dataset(10, 5)).unwrap();
+    assert_eq!(m.state_dim(), 2 + 2 * 4 + 9 * 8);
+    assert_eq!(m.basis_of(0).unwrap().len(), 4);
+    assert_eq!(m.basis_of(8).unwrap().len(), 8);
+    let mut bad = cfg.clone();
+    bad.kind_bases.push(bad.kind_bases[0].clone());
+    match bad.validate() {
+        Err(Error::Config { field, .. }) => assert_eq!(field, "kind_bases[1].kind"),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
 fn mifs_selects_contact_sensors() {
     let m = fit(Variant::Mifs);
     let r = m.report().mifs.clone().unwrap();
@@ -278,11 +300,23 @@ fn every_variant_predicts_operator_force_from_contact() {
             err += (f.predict(0.0)[op] - truth[(i, 0)]).abs();
         }
         let mae = err / t as f64;
-        eprintln!("{}: operator force MAE {mae:.4}, basis floor {floor:.4} (peak {a})", v.label());
+        eprintln!(
+            "{}: operator force MAE {mae:.4}, basis floor {floor:.4} (peak {a})",
+            v.label()
+        );
         // The filter adds little to the basis' own representation error (peak 1.2).
-        assert!(mae < floor + 0.04, "{}: MAE {mae}, floor {floor}", v.label());
+        assert!(
+            mae < floor + 0.04,
+            "{}: MAE {mae}, floor {floor}",
+            v.label()
+        );
         maes.push(mae);
     }
     // Temporally sparse force: OLS centres on the contact beat the uniform basis.
-    assert!(maes[3] < 0.5 * maes[2], "Group + OLS {} vs Group {}", maes[3], maes[2]);
+    assert!(
+        maes[3] < 0.5 * maes[2],
+        "Group + OLS {} vs Group {}",
+        maes[3],
+        maes[2]
+    );
 }
