@@ -6,7 +6,8 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use bip::{BipConfig, Dataset, DofKind, DofLayout};
-use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use criterion::measurement::{Measurement, ValueFormatter};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::DMatrix;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -40,8 +41,82 @@ fn dataset(demos: usize, dofs: usize, seed: u64) -> Dataset {
     Dataset::new(layout, data).unwrap()
 }
 
-fn bench_step(c: &mut Criterion) {
-    let mut g = c.benchmark_group("filter_step");
+/// CPU time of the benchmark thread (`clock_gettime(CLOCK_THREAD_CPUTIME_ID)`, ns), so a
+/// shared machine's load does not inflate the figure the way it inflates wall time.
+struct CpuTime;
+
+#[repr(C)]
+struct Timespec {
+    tv_sec: i64,
+    tv_nsec: i64,
+}
+
+unsafe extern "C" {
+    fn clock_gettime(clock: i32, tp: *mut Timespec) -> i32;
+}
+
+/// Linux `CLOCK_THREAD_CPUTIME_ID`.
+const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+
+fn thread_cpu_ns() -> u64 {
+    let mut t = Timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `t` is a valid, writable timespec (64-bit Linux layout); the call only writes it.
+    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID) failed");
+    t.tv_sec as u64 * 1_000_000_000 + t.tv_nsec as u64
+}
+
+impl Measurement for CpuTime {
+    type Intermediate = u64;
+    type Value = u64;
+    fn start(&self) -> u64 {
+        thread_cpu_ns()
+    }
+    fn end(&self, i: u64) -> u64 {
+        thread_cpu_ns() - i
+    }
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+    fn zero(&self) -> u64 {
+        0
+    }
+    fn to_f64(&self, v: &u64) -> f64 {
+        *v as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        &NsFormatter
+    }
+}
+
+struct NsFormatter;
+
+impl ValueFormatter for NsFormatter {
+    fn scale_values(&self, typical: f64, values: &mut [f64]) -> &'static str {
+        let (div, unit) = if typical < 1e3 {
+            (1.0, "ns cpu")
+        } else if typical < 1e6 {
+            (1e3, "µs cpu")
+        } else {
+            (1e6, "ms cpu")
+        };
+        values.iter_mut().for_each(|v| *v /= div);
+        unit
+    }
+    fn scale_throughputs(&self, _: f64, _: &Throughput, values: &mut [f64]) -> &'static str {
+        values.iter_mut().for_each(|v| *v = 1e9 / *v);
+        "iter/s cpu"
+    }
+    fn scale_for_machines(&self, _: &mut [f64]) -> &'static str {
+        "ns"
+    }
+}
+
+fn bench_step<M: Measurement>(c: &mut Criterion<M>, name: &str) {
+    let mut g = c.benchmark_group(name);
     g.measurement_time(Duration::from_secs(4))
         .warm_up_time(Duration::from_secs(1));
     let cases = [
@@ -80,8 +155,8 @@ fn bench_step(c: &mut Criterion) {
     g.finish();
 }
 
-fn bench_fit(c: &mut Criterion) {
-    let mut g = c.benchmark_group("fit");
+fn bench_fit<M: Measurement>(c: &mut Criterion<M>, name: &str) {
+    let mut g = c.benchmark_group(name);
     g.sample_size(10)
         .measurement_time(Duration::from_secs(5))
         .warm_up_time(Duration::from_secs(1));
@@ -97,5 +172,20 @@ fn bench_fit(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_step, bench_fit);
-criterion_main!(benches);
+fn wall(c: &mut Criterion) {
+    bench_step(c, "filter_step");
+    bench_fit(c, "fit");
+}
+
+fn cpu(c: &mut Criterion<CpuTime>) {
+    bench_step(c, "filter_step_cpu");
+    bench_fit(c, "fit_cpu");
+}
+
+criterion_group!(wall_time, wall);
+criterion_group! {
+    name = cpu_time;
+    config = Criterion::default().with_measurement(CpuTime);
+    targets = cpu
+}
+criterion_main!(wall_time, cpu_time);

@@ -119,6 +119,32 @@ pub fn ensemble_update<R: Rng + ?Sized>(
     r: &[f64],
     rng: &mut R,
 ) -> Result<()> {
+    ensemble_update_in(&mut Workspace::default(), x, hx, y, r, rng)
+}
+
+/// Buffers reused across updates (the large products would otherwise allocate, and fault
+/// in fresh pages, every step).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Workspace {
+    product: DMatrix<f64>,
+    gain: DMatrix<f64>,
+}
+
+fn shaped(buf: &mut DMatrix<f64>, rows: usize, cols: usize) {
+    if buf.shape() != (rows, cols) {
+        *buf = DMatrix::zeros(rows, cols);
+    }
+}
+
+/// [`ensemble_update`] with reusable buffers.
+pub(crate) fn ensemble_update_in<R: Rng + ?Sized>(
+    ws: &mut Workspace,
+    x: &mut DMatrix<f64>,
+    hx: &DMatrix<f64>,
+    y: &[f64],
+    r: &[f64],
+    rng: &mut R,
+) -> Result<()> {
     let (m, e) = hx.shape();
     if e < 2 || x.ncols() != e {
         return Err(data_err(format!(
@@ -158,14 +184,25 @@ pub fn ensemble_update<R: Rng + ?Sized>(
         }
     }
     let g = gain(&ha, r, &d)?;
-    let a = subtract_mean(x);
-    let scale = 1.0 / (e as f64 - 1.0);
+    // HA is centred over the members (HA·1 = 0), so A·HAᵀ = X·HAᵀ and A·V = X·V for
+    // V = HAᵀ S⁻¹ D: the anomalies of X never need to be formed.
+    let (n, scale) = (x.nrows(), 1.0 / (e as f64 - 1.0));
     match g {
         Gain::Observation(z) => {
-            let k = &a * ha.transpose();
-            x.gemm(scale, &k, &z, 1.0);
+            shaped(&mut ws.gain, n, m);
+            ws.gain.gemm(1.0, x, &ha.transpose(), 0.0);
+            x.gemm(scale, &ws.gain, &z, 1.0);
         }
-        Gain::Ensemble(v) => x.gemm(scale, &a, &v, 1.0),
+        Gain::Ensemble(mut v) => {
+            // X ← X (I + V/(E−1)), one product into the spare buffer, then swap.
+            v *= scale;
+            for j in 0..e {
+                v[(j, j)] += 1.0;
+            }
+            shaped(&mut ws.product, n, e);
+            ws.product.gemm(1.0, x, &v, 0.0);
+            std::mem::swap(x, &mut ws.product);
+        }
     }
     Ok(())
 }

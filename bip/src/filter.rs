@@ -6,7 +6,7 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 use crate::basis::GaussianBasis;
-use crate::enkf::{ensemble_update, row_mean};
+use crate::enkf::{Workspace, ensemble_update_in, row_mean};
 use crate::error::{Result, data_err};
 use crate::group::FeatureMap;
 use crate::layout::{DofLayout, Role};
@@ -41,6 +41,7 @@ pub struct Filter {
     steps: usize,
     obs: Vec<f64>,
     mean: DVector<f64>,
+    ws: Workspace,
 }
 
 impl Filter {
@@ -73,6 +74,7 @@ impl Filter {
             steps: 0,
             obs,
             mean,
+            ws: Workspace::default(),
         }
     }
 
@@ -112,7 +114,7 @@ impl Filter {
             let hx = self.observe(&valid);
             let y: Vec<f64> = valid.iter().map(|&d| self.obs[d]).collect();
             let r: Vec<f64> = valid.iter().map(|&d| self.r_diag[d]).collect();
-            ensemble_update(&mut self.x, &hx, &y, &r, &mut self.rng)?;
+            ensemble_update_in(&mut self.ws, &mut self.x, &hx, &y, &r, &mut self.rng)?;
             for j in 0..self.x.ncols() {
                 self.x[(0, j)] = self.x[(0, j)].clamp(0.0, 1.0);
             }
