@@ -1,0 +1,100 @@
+//! Basis fit oracles: exact recovery, residual variance of least squares, R = MSE + floor,
+//! gap filling.
+
+use bip::{BipConfig, Dataset, DofKind, DofLayout, GaussianBasis, fill_gaps};
+use nalgebra::DMatrix;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+
+#[test]
+fn uniform_centres_follow_intprim() {
+    let b = GaussianBasis::uniform(5, 0.05, 1.01);
+    let want = [0.0, 0.2525, 0.505, 0.7575, 1.01];
+    for (c, w) in b.centres.iter().zip(want) {
+        assert!((c - w).abs() < 1e-12);
+    }
+    let v = b.eval(0.3);
+    assert!((v[1] - (-(0.3f64 - 0.2525).powi(2) / 0.1).exp()).abs() < 1e-15);
+}
+
+#[test]
+fn exact_combination_is_recovered() {
+    let b = GaussianBasis::uniform(6, 0.04, 1.01);
+    let w_true = [0.5, -1.0, 2.0, 0.3, -0.7, 1.1];
+    let psi = b.design(200);
+    let y = &psi * DMatrix::from_column_slice(6, 1, &w_true);
+    let w = b.fit(&y, 1e-10).unwrap();
+    for (a, t) in w.iter().zip(w_true) {
+        assert!((a - t).abs() < 1e-4, "{a} vs {t}");
+    }
+}
+
+#[test]
+fn residual_variance_and_r_diag() {
+    // y = Ψw + ε, ε ~ N(0, σ²): least-squares residual MSE is σ²(T − B)/T in expectation.
+    let (t, bcount, sigma) = (400, 8, 0.1);
+    let b = GaussianBasis::uniform(bcount, 0.05, 1.01);
+    let psi = b.design(t);
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let noise = Normal::new(0.0, sigma).unwrap();
+    let demos: Vec<DMatrix<f64>> = (0..20)
+        .map(|k| {
+            let w = DMatrix::from_fn(bcount, 1, |i, _| ((i + k) as f64).sin());
+            let clean = &psi * w;
+            DMatrix::from_fn(t, 2, |i, c| {
+                if c == 0 {
+                    clean[(i, 0)] + noise.sample(&mut rng)
+                } else {
+                    clean[(i, 0)]
+                }
+            })
+        })
+        .collect();
+    let layout = DofLayout::new(
+        vec!["noisy".into(), "clean".into()],
+        vec![DofKind::Pose, DofKind::Joint],
+    )
+    .unwrap();
+    let cfg = BipConfig {
+        ridge: 1e-9,
+        r_floor: 1e-3,
+        ..Default::default()
+    };
+    let m = cfg.fit(&Dataset::new(layout, demos).unwrap()).unwrap();
+    let rep = m.report();
+    let expect = sigma * sigma * (t - bcount) as f64 / t as f64;
+    assert!(
+        (rep.reconstruction_mse[0] - expect).abs() < 0.05 * expect,
+        "{} vs {expect}",
+        rep.reconstruction_mse[0]
+    );
+    assert!(
+        rep.reconstruction_mse[1] < 1e-10,
+        "clean DoF MSE {}",
+        rep.reconstruction_mse[1]
+    );
+    assert!((rep.r_diag[0] - rep.reconstruction_mse[0] - 1e-3).abs() < 1e-15);
+    assert!((rep.r_diag[1] - 1e-3).abs() < 1e-9);
+}
+
+#[test]
+fn fill_gaps_interpolates_and_holds_ends() {
+    let nan = f64::NAN;
+    let mut m = DMatrix::from_column_slice(
+        6,
+        2,
+        &[nan, 1.0, nan, nan, 4.0, nan, 0.0, 1.0, 2.0, 3.0, 4.0, 5.0],
+    );
+    fill_gaps(&mut m).unwrap();
+    assert_eq!(
+        m.column(0).iter().copied().collect::<Vec<_>>(),
+        vec![1.0, 1.0, 2.0, 3.0, 4.0, 4.0]
+    );
+    assert_eq!(
+        m.column(1).iter().copied().collect::<Vec<_>>(),
+        vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0]
+    );
+    let mut all_nan = DMatrix::from_element(3, 1, nan);
+    assert!(fill_gaps(&mut all_nan).is_err());
+}
