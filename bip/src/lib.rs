@@ -1,15 +1,31 @@
 //! Ensemble Bayesian Interaction Primitives (eBIP) with OLS basis selection, MIFS sensor
 //! selection and sensor grouping — physics-free, for any multi-DoF time series.
 //!
-//! Pipeline of [`BipConfig::fit`]:
-//! 1. sensor features: all input-force DoFs, a MIFS selection ([`mi`]) or group maxima
-//!    ([`group_max`]), giving the model layout;
-//! 2. bases: a uniform Gaussian basis per DoF, or for force DoFs an OLS-chosen one ([`ols`]);
-//! 3. ridge least-squares weights per demo and DoF; R = per-DoF reconstruction MSE + floor;
-//! 4. the initial ensemble x_j = [0, 1/(T_j − 1), w_j], one member per demo.
+//! **Data.** A demonstration is a T × D matrix (rows = samples at a fixed rate, columns =
+//! DoFs named by a [`DofLayout`]); row t has phase t / (T − 1). Each DoF has a [`DofKind`]
+//! (pose, input force, joint, operator force) and a [`Role`] (observed or controlled;
+//! by default poses and input forces are observed). Training data must be finite
+//! ([`fill_gaps`] interpolates missing samples).
 //!
-//! [`Filter::update`] runs the ensemble filter ([`enkf`]) on raw samples (NaN = missing);
-//! [`Filter::predict`] returns h(mean state) at φ̂ + look-ahead.
+//! **Training** ([`BipConfig::fit`], linfa style: a validated config fits a [`Model`]):
+//! 1. sensor features ([`Features`]): all input-force DoFs, a MIFS selection ([`mi`]), or
+//!    group maxima ([`group_max`]); this gives the model layout ([`Model::layout`]), in which
+//!    the sensor block is replaced and every other DoF keeps its raw order;
+//! 2. bases: a uniform Gaussian basis per DoF (per kind if [`BipConfig::kind_bases`]), and
+//!    for force DoFs optionally one OLS-chosen basis shared by all of them ([`ols`]);
+//! 3. ridge least-squares weights per demo and DoF; R = per-DoF reconstruction MSE + floor;
+//! 4. the initial ensemble x_j = [0, 1/(T_j − 1), w_j], one member per demo (or a seeded
+//!    subset of [`BipConfig::ensemble_size`]).
+//!
+//! [`Variant`] gives the paper's four presets (All, MIFS, Group, Group + OLS).
+//!
+//! **Filtering.** [`Model::filter`] starts a [`Filter`]; [`Filter::update`] takes one *raw*
+//! sample (raw layout; controlled entries ignored; NaN = missing, skipped that step) and
+//! runs the constant-phase-velocity prediction and the ensemble-space update ([`enkf`]);
+//! [`Filter::predict`] returns h(mean state) at φ̂ + look-ahead for all model DoFs,
+//! [`Filter::predict_controlled`] the controlled ones; [`Filter::phase`] the phase and phase
+//! velocity (phase per sample) mean and spread. Models save/load as versioned JSON
+//! ([`Model::save`], [`Model::load`]).
 //!
 //! ```
 //! use bip::{BipConfig, Dataset, DofKind, DofLayout};
