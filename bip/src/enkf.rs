@@ -187,23 +187,30 @@ pub(crate) fn ensemble_update_in<R: Rng + ?Sized>(
     // HA is centred over the members (HA·1 = 0), so A·HAᵀ = X·HAᵀ and A·V = X·V for
     // V = HAᵀ S⁻¹ D: the anomalies of X never need to be formed.
     let (n, scale) = (x.nrows(), 1.0 / (e as f64 - 1.0));
+    shaped(&mut ws.product, n, e);
     match g {
         Gain::Observation(z) => {
             shaped(&mut ws.gain, n, m);
             ws.gain.gemm(1.0, x, &ha.transpose(), 0.0);
-            x.gemm(scale, &ws.gain, &z, 1.0);
+            ws.product.copy_from(x);
+            ws.product.gemm(scale, &ws.gain, &z, 1.0);
         }
         Gain::Ensemble(mut v) => {
-            // X ← X (I + V/(E−1)), one product into the spare buffer, then swap.
+            // X ← X (I + V/(E−1)), one product into the spare buffer.
             v *= scale;
             for j in 0..e {
                 v[(j, j)] += 1.0;
             }
-            shaped(&mut ws.product, n, e);
             ws.product.gemm(1.0, x, &v, 0.0);
-            std::mem::swap(x, &mut ws.product);
         }
     }
+    // Commit only a finite result, so an overflowing observation cannot poison the ensemble.
+    if ws.product.iter().any(|v| !v.is_finite()) {
+        return Err(Error::Numerical(
+            "ensemble update produced non-finite values; update skipped".into(),
+        ));
+    }
+    std::mem::swap(x, &mut ws.product);
     Ok(())
 }
 

@@ -92,6 +92,8 @@ impl Filter {
     /// ignored; a non-finite observed entry (missing sensor, keypoint with confidence 0 —
     /// pass NaN) is skipped for this step. Before every sample but the first the ensemble is
     /// advanced by one sample: φ ← φ + φ̇ + ε/2, φ̇ ← φ̇ + ε, ε ~ N(0, q); φ is clipped to [0, 1].
+    /// On a numerical error (e.g. an observation so large the update overflows) the ensemble
+    /// keeps its predicted state and the error is returned; the filter stays usable.
     pub fn update(&mut self, raw: &[f64]) -> Result<()> {
         if raw.len() != self.features.raw_width {
             return Err(data_err(format!(

@@ -59,6 +59,20 @@ proptest! {
     }
 }
 
+#[test]
+fn overflowing_observation_is_rejected_and_ensemble_kept() {
+    let model = small_model();
+    let mut f = model.filter();
+    f.update(&[0.1, 0.2, f64::NAN]).unwrap();
+    let before = f.ensemble().clone();
+    assert!(f.update(&[f64::MAX, f64::MAX, f64::NAN]).is_err());
+    // Weights untouched (the phase prediction of this step did happen).
+    let w = |m: &DMatrix<f64>| m.rows(2, m.nrows() - 2).into_owned();
+    assert_eq!(w(&before), w(f.ensemble()));
+    f.update(&[0.1, 0.2, f64::NAN]).unwrap();
+    assert!(f.ensemble().iter().all(|v| v.is_finite()));
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
 
