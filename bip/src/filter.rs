@@ -112,18 +112,20 @@ impl Filter {
             .copied()
             .filter(|&d| self.obs[d].is_finite())
             .collect();
+        let mut result = Ok(());
         if !valid.is_empty() {
             let hx = self.observe(&valid);
             let y: Vec<f64> = valid.iter().map(|&d| self.obs[d]).collect();
             let r: Vec<f64> = valid.iter().map(|&d| self.r_diag[d]).collect();
-            ensemble_update_in(&mut self.ws, &mut self.x, &hx, &y, &r, &mut self.rng)?;
+            result = ensemble_update_in(&mut self.ws, &mut self.x, &hx, &y, &r, &mut self.rng);
             for j in 0..self.x.ncols() {
                 self.x[(0, j)] = self.x[(0, j)].clamp(0.0, 1.0);
             }
         }
+        // The sample counts (and the mean follows the prediction) even if the update failed.
         self.mean = row_mean(&self.x);
         self.steps += 1;
-        Ok(())
+        result
     }
 
     fn advance(&mut self) {

@@ -65,7 +65,11 @@ fn overflowing_observation_is_rejected_and_ensemble_kept() {
     let mut f = model.filter();
     f.update(&[0.1, 0.2, f64::NAN]).unwrap();
     let before = f.ensemble().clone();
+    let steps = f.steps();
     assert!(f.update(&[f64::MAX, f64::MAX, f64::NAN]).is_err());
+    assert_eq!(f.steps(), steps + 1);
+    let mean_phase = f.ensemble().row(0).mean();
+    assert!((f.phase().phase - mean_phase).abs() < 1e-15);
     // Weights untouched (the phase prediction of this step did happen).
     let w = |m: &DMatrix<f64>| m.rows(2, m.nrows() - 2).into_owned();
     assert_eq!(w(&before), w(f.ensemble()));
