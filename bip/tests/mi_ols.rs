@@ -27,6 +27,7 @@ fn gaussian_mi_approaches_closed_form() {
         let (x, y) = gaussian_pair(200_000, rho, 11);
         let coarse = binned_mi(&x, &y, 10, true);
         let fine = binned_mi(&x, &y, 40, true);
+        eprintln!("rho {rho}: exact {exact:.4}, 10 bins {coarse:.4}, 40 bins {fine:.4}");
         // Binning can only lose information (data processing inequality) up to sampling error,
         // and finer bins lose less.
         assert!(
