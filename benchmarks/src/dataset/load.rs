@@ -149,3 +149,10 @@ pub fn load_demo(dir: &Path, id: &str) -> Result<DemoRecord> {
     validate_record(&rec, &d)?;
     Ok(rec)
 }
+
+/// The demo `id` of an interrupted run, if all its files are present and valid and its
+/// free-form `meta` equals `expected_meta` (same partner, seed, ...): then a resumed
+/// generator may keep it instead of simulating it again.
+pub fn reusable_demo(dir: &Path, id: &str, expected_meta: &Value) -> Option<DemoRecord> {
+    load_demo(dir, id).ok().filter(|r| r.meta == *expected_meta)
+}

@@ -44,7 +44,7 @@
 //! # Writing and resuming
 //! [`write_dataset`] removes any old manifest, writes every demo (each file atomically),
 //! then the manifest. A generator that resumes calls [`mark_incomplete`], reuses demos
-//! for which [`load_demo`] succeeds (and whose `meta` matches what it would generate),
+//! for which [`reusable_demo`] returns one (all files valid, same `meta`),
 //! writes the others with [`write_demo`], and finishes with [`write_manifest`].
 
 mod load;
@@ -52,7 +52,7 @@ mod types;
 mod validate;
 mod write;
 
-pub use load::{load_dataset, load_demo, load_manifest};
+pub use load::{load_dataset, load_demo, load_manifest, reusable_demo};
 pub use types::{Dataset, DemoEntry, DemoRecord, DofNames, Manifest};
 pub use validate::{validate_demo_id, validate_manifest, validate_record};
 pub use write::{mark_incomplete, write_dataset, write_demo, write_manifest};

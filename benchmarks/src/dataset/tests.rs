@@ -355,7 +355,13 @@ fn interrupted_rewrite_never_leaves_a_complete_looking_dataset() {
     assert!(err.contains("manifest: missing"), "{err}");
     // The demos that were written are complete and reusable on resume.
     assert_eq!(load_demo(dir.path(), "d001").unwrap(), ds2.demos[1]);
+    assert_eq!(
+        reusable_demo(dir.path(), "d001", &ds2.demos[1].meta).as_ref(),
+        Some(&ds2.demos[1])
+    );
+    assert!(reusable_demo(dir.path(), "d001", &serde_json::json!({"seed": 99})).is_none());
     assert!(load_demo(dir.path(), "d002").is_err());
+    assert!(reusable_demo(dir.path(), "d002", &ds2.demos[2].meta).is_none());
 }
 
 /// Files of a written dataset, relative to its root.

@@ -2,8 +2,9 @@
 
 use std::fs::{self, File, OpenOptions};
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{SystemTime, UNIX_EPOCH};
 
 use crate::error::{Error, Result};
 
@@ -26,18 +27,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         _ => Path::new("."),
     };
     fs::create_dir_all(parent).map_err(|e| Error::io(parent, "create directory", e))?;
-    let tmp = parent.join(format!(
-        ".{}.tmp.{}.{}",
-        name.to_string_lossy(),
-        std::process::id(),
-        TMP_COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
+    let (tmp, mut file) = create_temporary(parent, &name.to_string_lossy(), path)?;
     let result = (|| {
-        let mut file = OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&tmp)
-            .map_err(|e| Error::io(path, "create temporary file for", e))?;
         write_atomic_to_file(&mut file, bytes, path)?;
         drop(file);
         fs::rename(&tmp, path).map_err(|e| Error::io(path, "rename into place", e))
@@ -49,6 +40,34 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     }
     sync_dir(parent);
     Ok(())
+}
+
+/// Creates a fresh temporary file beside the destination. The name mixes pid, a
+/// counter and the clock so that writers on different machines sharing a directory
+/// (e.g. sweep shards on NFS) do not collide; a collision is retried.
+fn create_temporary(parent: &Path, name: &str, dest: &Path) -> Result<(PathBuf, File)> {
+    let mut last = None;
+    for _ in 0..8 {
+        let nanos = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .map(|d| d.subsec_nanos())
+            .unwrap_or(0);
+        let tmp = parent.join(format!(
+            ".{name}.tmp.{}.{}.{nanos}",
+            std::process::id(),
+            TMP_COUNTER.fetch_add(1, Ordering::Relaxed)
+        ));
+        match OpenOptions::new().write(true).create_new(true).open(&tmp) {
+            Ok(f) => return Ok((tmp, f)),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => last = Some(e),
+            Err(e) => return Err(Error::io(dest, "create temporary file for", e)),
+        }
+    }
+    Err(Error::io(
+        dest,
+        "create temporary file for",
+        last.unwrap_or_else(|| std::io::Error::other("name collisions")),
+    ))
 }
 
 /// Writes all of `bytes` to an open `file` and fsyncs it; errors are reported against

@@ -361,6 +361,44 @@ mod tests {
         assert_eq!(m, DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 3.0, 4.0]));
     }
 
+    proptest::proptest! {
+        /// Any header text or payload after a valid magic parses or errors, never panics.
+        #[test]
+        fn arbitrary_headers_never_panic(
+            header in ".{0,80}",
+            payload in proptest::collection::vec(proptest::prelude::any::<u8>(), 0..64),
+            version in 0u8..4,
+        ) {
+            let mut bytes = b"\x93NUMPY".to_vec();
+            bytes.extend_from_slice(&[version, 0]);
+            let len = header.len() as u16;
+            if version >= 2 {
+                bytes.extend_from_slice(&u32::from(len).to_le_bytes());
+            } else {
+                bytes.extend_from_slice(&len.to_le_bytes());
+            }
+            bytes.extend_from_slice(header.as_bytes());
+            bytes.extend_from_slice(&payload);
+            let _ = parse_npy_f64(&bytes, Path::new("p.npy"));
+            let _ = parse_npy_u8(&bytes, Path::new("p.npy"));
+        }
+
+        /// Plausible headers with random shapes and dtypes never panic either.
+        #[test]
+        fn random_shapes_and_dtypes_never_panic(
+            descr in proptest::sample::select(vec!["<f8", ">f8", "|u1", "<i4", "|O", "<U3", "<f4", "V8"]),
+            fortran in proptest::prelude::any::<bool>(),
+            shape in proptest::collection::vec(0u64..u64::MAX, 0..4),
+            data in proptest::collection::vec(proptest::prelude::any::<u8>(), 0..80),
+        ) {
+            let dims: Vec<String> = shape.iter().map(|d| (d % 1000).to_string()).collect();
+            let tuple = format!("({}{})", dims.join(", "), if dims.len() == 1 { "," } else { "" });
+            let bytes = handmade(descr, fortran, &tuple, &data);
+            let _ = parse_npy_f64(&bytes, Path::new("p.npy"));
+            let _ = parse_npy_u8(&bytes, Path::new("p.npy"));
+        }
+    }
+
     #[test]
     fn overflowing_shape_is_an_error_not_a_panic() {
         let bytes = handmade("<f8", false, "(18446744073709551615, 3)", &[]);
