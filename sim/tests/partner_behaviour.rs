@@ -305,3 +305,23 @@ fn identical_trials_are_bit_identical_and_seeds_differ() {
     .expect("spawn");
     assert_ne!(p1.plan(), p2.plan());
 }
+
+#[test]
+fn despawn_removes_everything() {
+    let (mut w, _) = box_world();
+    let (bodies, colliders) = (w.bodies.len(), w.colliders.len());
+    let spec = PartnerSpec::default();
+    let trial = Trial {
+        behaviour: Behaviour::StandardHugShort,
+        seed: 1,
+    };
+    let mut p = Partner::spawn(&mut w, &spec, StartPose::standard(), &trial).expect("spawn");
+    for i in 0..24 {
+        tick(&mut w, &mut p, i as f64 * DT);
+    }
+    assert!(w.bodies.len() > bodies);
+    p.despawn(&mut w);
+    assert_eq!((w.bodies.len(), w.colliders.len()), (bodies, colliders));
+    assert_eq!(w.multibody_joints.multibodies().count(), 0);
+    w.step();
+}

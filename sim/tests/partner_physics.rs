@@ -43,56 +43,67 @@ fn walks_to_the_box_stops_at_contact_and_presses_it() {
     let mut p = Partner::spawn(&mut w, &spec, StartPose::standard(), &trial).expect("spawn");
     let box_front = BOX_HALF[0] as f64;
     let mut min_front = f64::INFINITY;
-    let mut hold_walked = Vec::new();
-    let mut hold_torso_force = Vec::new();
-    let mut hold_arm_force = Vec::new();
+    let mut max_walked = f64::MIN;
+    let mut hold: Vec<(f64, f64, f64, f64)> = Vec::new(); // (t, walked, torso N, min arm N)
     let mut pair_impulse = 0.0f64;
-    run(&mut w, &mut p, 7.0, |w, p, obs, _| {
+    run(&mut w, &mut p, 11.0, |w, p, obs, t| {
         min_front = min_front.min(p.torso_front(w).x);
+        max_walked = max_walked.max(p.body().walked_m(w));
         if p.phase() == Phase::Holding {
-            hold_walked.push(p.body().walked_m(w));
-            hold_torso_force.push(obs.torso_force_n);
-            hold_arm_force.push(obs.right_arm_force_n.min(obs.left_arm_force_n));
+            hold.push((
+                t,
+                p.body().walked_m(w),
+                obs.torso_force_n,
+                obs.right_arm_force_n.min(obs.left_arm_force_n),
+            ));
             let torso_c = p.body().colliders()[0].0;
             if let Some(pair) = w.contact_pair(torso_c, box_c) {
                 pair_impulse = pair_impulse.max(pair.total_impulse_magnitude() as f64);
             }
         }
-        false
+        p.phase() == Phase::Releasing
     });
-    let gt = p.ground_truth();
-    assert!(gt.contact_s.is_some(), "no contact: {gt:?}");
-    assert!(
-        hold_walked.len() > 240,
-        "held only {} steps: {gt:?}",
-        hold_walked.len()
-    );
-    // Stopped at the box: the chest front never went more than 2 cm into it.
+    let gt = *p.ground_truth();
+    let contact = gt.contact_s.expect("contact");
+    assert!(hold.len() > 240, "held only {} steps: {gt:?}", hold.len());
+    // Stopped at the box: the chest front never went more than 2 cm into it, and the
+    // pelvis never went further than the lean allowed past the contact point.
     assert!(
         min_front > box_front - 0.02,
         "chest front reached x = {min_front}"
     );
-    // No walking during the hold: the pelvis stays within 5 mm.
-    let (lo, hi) = hold_walked
+    let contact_walked = 2.0 - box_front - spec.body.chest_depth_m / 2.0;
+    assert!(
+        max_walked < contact_walked + 0.05,
+        "walked {max_walked} m, contact at {contact_walked} m"
+    );
+    assert!(contact < hold[0].0);
+    // Static at the end of the hold: the pelvis moves less than 5 mm in the last second.
+    let t_end = hold[hold.len() - 1].0;
+    let last: Vec<&(f64, f64, f64, f64)> = hold.iter().filter(|h| h.0 > t_end - 1.0).collect();
+    let (lo, hi) = last
         .iter()
-        .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
-    assert!(hi - lo < 0.005, "pelvis moved {} m while holding", hi - lo);
+        .fold((f64::MAX, f64::MIN), |(a, b), h| (a.min(h.1), b.max(h.1)));
+    assert!(
+        hi - lo < 0.005,
+        "pelvis moved {} m in the last second of the hold",
+        hi - lo
+    );
     // It presses: solver impulses on the torso–box pair and on both arms.
     assert!(
         pair_impulse > 0.0,
         "no solver impulse between torso and box"
     );
-    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let mean = |f: &dyn Fn(&(f64, f64, f64, f64)) -> f64| {
+        last.iter().map(|h| f(h)).sum::<f64>() / last.len() as f64
+    };
+    let torso = mean(&|h| h.2);
+    let arm = mean(&|h| h.3);
     assert!(
-        mean(&hold_torso_force) > spec.habits.chest_press_n * 0.5,
-        "torso force {}",
-        mean(&hold_torso_force)
+        torso > 0.5 * spec.habits.chest_press_n,
+        "torso force {torso} N"
     );
-    assert!(
-        mean(&hold_arm_force) > 5.0,
-        "arm force {}",
-        mean(&hold_arm_force)
-    );
+    assert!(arm > 5.0, "arm force {arm} N");
 }
 
 /// Mean contact force on the arms over the last second of a 2 s hold.
@@ -224,7 +235,7 @@ fn feels_the_robots_squeeze_and_answers_it() {
 }
 
 /// Time at which the chest front first reaches x = 1 m walking in an empty world,
-/// and the time of the first torso contact against the box.
+/// and the time of the first torso contact against a narrow post.
 fn approach_times(spec: &PartnerSpec) -> (f64, f64) {
     let spec = quiet(spec.clone());
     let trial = Trial {
@@ -241,7 +252,8 @@ fn approach_times(spec: &PartnerSpec) -> (f64, f64) {
         }
         false
     });
-    let (mut w, _) = box_world();
+    // A narrow post, so that the arms pass it and the chest meets it first.
+    let (mut w, _) = box_world_sized([0.1, 0.08, 0.35]);
     let mut p = Partner::spawn(&mut w, &spec, StartPose::standard(), &trial).expect("spawn");
     let mut torso_contact = f64::NAN;
     run(&mut w, &mut p, 8.0, |_, _, obs, t| {

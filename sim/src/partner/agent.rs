@@ -209,6 +209,11 @@ impl Partner {
         Ok(partner)
     }
 
+    /// Removes the partner's bodies, colliders and joints from `world`.
+    pub fn despawn(self, world: &mut PhysicsWorld) {
+        self.body.despawn(world);
+    }
+
     /// The spec this partner was built from.
     pub fn spec(&self) -> &PartnerSpec {
         &self.spec

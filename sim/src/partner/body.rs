@@ -137,6 +137,7 @@ pub struct PartnerBody {
     drive: MultibodyJointHandle,
     arms: [Arm; 2],
     colliders: Vec<(ColliderHandle, SegmentKind)>,
+    bodies: Vec<RigidBodyHandle>,
     max_torque_nm: [f64; 3],
     drive_gains: (f64, f64),
     torso_mass_kg: f64,
@@ -185,6 +186,7 @@ impl PartnerBody {
         let groups = partner_groups();
         let anchor_r = iso_to_rapier(&anchor);
         let anchor_h = world.insert_body(RigidBodyBuilder::fixed().pose(anchor_r));
+        let mut bodies = vec![anchor_h];
 
         // Torso: trunk box and head ball on one dynamic body at mid-hip height.
         let torso_local = iso_at(Vector3::new(0.0, 0.0, g.hip_height_m));
@@ -195,6 +197,7 @@ impl PartnerBody {
                 .additional_mass((g.legs_mass_kg + g.trunk_mass_kg - SHELL_MASS_KG) as f32)
                 .can_sleep(false),
         );
+        bodies.push(torso);
         let [hx, hy, hz] = g.torso_half_extents_m;
         let r = g.torso_corner_radius_m;
         let mut colliders = Vec::new();
@@ -206,6 +209,7 @@ impl PartnerBody {
                 .pose(iso_to_rapier(&torso_world))
                 .can_sleep(false),
         );
+        bodies.push(shell);
         let c = world.insert_collider(
             ColliderBuilder::round_cuboid(
                 (hx - r) as f32,
@@ -337,6 +341,7 @@ impl PartnerBody {
                     .pose(iso_to_rapier(&elbow_world))
                     .can_sleep(false),
             );
+            bodies.extend([link, upper, fore]);
             let (fa_l, fa_r) = (g.forearm_length_m, g.forearm_radius_m);
             let c = world.insert_collider(
                 ColliderBuilder::capsule_from_endpoints(
@@ -432,10 +437,19 @@ impl PartnerBody {
             drive,
             arms: [right, left],
             colliders,
+            bodies,
             max_torque_nm,
             drive_gains,
             torso_mass_kg: torso_mass,
         })
+    }
+
+    /// Removes every body, collider and joint of the partner from `world`.
+    pub fn despawn(self, world: &mut PhysicsWorld) {
+        // Children first, so that rapier never re-roots a half-removed multibody.
+        for h in self.bodies.into_iter().rev() {
+            world.remove_body(h);
+        }
     }
 
     /// Derived geometry and masses.

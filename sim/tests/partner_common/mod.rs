@@ -21,12 +21,16 @@ pub fn empty_world() -> PhysicsWorld {
 
 /// A world with a fixed box robot centred on the origin.
 pub fn box_world() -> (PhysicsWorld, ColliderHandle) {
+    box_world_sized(BOX_HALF)
+}
+
+/// A world with a fixed box robot of the given half extents (m).
+pub fn box_world_sized(half: [f32; 3]) -> (PhysicsWorld, ColliderHandle) {
     let mut w = empty_world();
     let body =
         w.insert_body(RigidBodyBuilder::fixed().translation(Vec3::new(0.0, 0.0, BOX_CENTRE_Z)));
     let c = w.insert_collider(
-        ColliderBuilder::cuboid(BOX_HALF[0], BOX_HALF[1], BOX_HALF[2])
-            .collision_groups(robot_groups()),
+        ColliderBuilder::cuboid(half[0], half[1], half[2]).collision_groups(robot_groups()),
         Some(body),
     );
     (w, c)
