@@ -58,23 +58,74 @@ fn help_covers_every_command() {
     }
 }
 
+/// Commands that are still placeholders. When you build one, move it to
+/// `commands_with_missing_input_fail_cleanly` (or give it its own test).
 #[test]
 fn unbuilt_commands_say_so_and_exit_2() {
-    let cases: [&[&str]; 9] = [
-        &["sensors", "--out", "o"],
-        &["partners", "sample", "--n", "3", "--out", "p.toml"],
-        &["generate", "--out", "o", "--preset", "paper"],
-        &["table1", "--data", "d", "--out", "o", "--folds", "10"],
-        &["online", "--data", "d", "--out", "o", "--population", "5"],
-        &["sweep", "--param", "look_ahead=0,0.1", "--out", "o"],
-        &["reproduce", "--out", "o"],
-        &["perf", "--out", "o"],
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("o");
+    let out = out.to_str().unwrap();
+    let toml = tmp.path().join("p.toml");
+    let cases: [&[&str]; 5] = [
+        &["sensors", "--out", out],
+        &[
+            "partners",
+            "sample",
+            "--n",
+            "3",
+            "--out",
+            toml.to_str().unwrap(),
+        ],
+        &["sweep", "--param", "look_ahead=0,0.1", "--out", out],
+        &["reproduce", "--out", out],
+        &["perf", "--out", out],
+    ];
+    for args in cases {
+        let o = hugbench(args);
+        let line = stderr_line(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {line}");
+        assert!(
+            line.starts_with(&format!("hugbench {}: not built yet", args[0])),
+            "{line}"
+        );
+    }
+}
+
+/// Commands given an input file that does not exist fail with one line: exit 2 saying
+/// "not built yet" while they are placeholders, exit 1 naming the problem once built.
+#[test]
+fn commands_with_missing_input_fail_cleanly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let missing = tmp.path().join("missing");
+    let missing = missing.to_str().unwrap();
+    let out = tmp.path().join("o");
+    let out = out.to_str().unwrap();
+    let cases: [&[&str]; 4] = [
+        &[
+            "generate",
+            "--out",
+            out,
+            "--preset",
+            "paper",
+            "--partners",
+            missing,
+        ],
+        &["table1", "--data", missing, "--out", out, "--folds", "10"],
+        &[
+            "online",
+            "--data",
+            missing,
+            "--out",
+            out,
+            "--population",
+            "5",
+        ],
         &[
             "render",
             "--episode",
-            "e.json",
+            missing,
             "--out",
-            "o",
+            out,
             "--view",
             "side",
             "--gif",
@@ -82,13 +133,17 @@ fn unbuilt_commands_say_so_and_exit_2() {
     ];
     for args in cases {
         let o = hugbench(args);
-        assert_eq!(o.status.code(), Some(2), "{args:?}");
         let line = stderr_line(&o);
-        let name = args[0];
-        assert!(
-            line.starts_with(&format!("hugbench {name}: not built yet")),
-            "{line}"
-        );
+        let prefix = format!("hugbench {}: ", args[0]);
+        assert!(line.starts_with(&prefix), "{line}");
+        match o.status.code() {
+            Some(2) => assert!(line.contains("not built yet"), "{line}"),
+            Some(1) => assert!(
+                line.contains("missing") && !line.contains("not built yet"),
+                "{line}"
+            ),
+            other => panic!("{args:?}: exit {other:?}: {line}"),
+        }
     }
 }
 
