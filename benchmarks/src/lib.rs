@@ -8,7 +8,10 @@ pub mod dataset;
 pub mod error;
 pub mod io;
 pub mod jobs;
+pub mod offline;
+pub mod plots;
 pub mod progress;
+pub mod report;
 pub mod stats;
 pub mod sweep;
 

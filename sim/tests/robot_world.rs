@@ -215,3 +215,66 @@ fn force_rises_with_motor_torque() {
     }
     assert!(forces[0] > 1.0, "no pressing force at all: {forces:?}");
 }
+
+/// A kinematic body pushed into a torso pad cannot be solved against the fixed torso:
+/// it reads 0 N and is reported by `unsolved_pad_contacts`; a dynamic body pushed the
+/// same way reads its push force and is not reported.
+#[test]
+fn unsolvable_torso_contacts_are_reported_not_silent() {
+    let model = RobotModel::builtin().unwrap();
+    let idx = model
+        .sensors()
+        .iter()
+        .position(|s| s.name == "chest_centre_2")
+        .unwrap();
+    let pose = model.sensor_poses(&model.rest_q()).unwrap()[idx];
+    let pad = &model.sensors()[idx];
+    for kinematic in [true, false] {
+        let mut w = RobotWorld::new(&model, &SimConfig::default()).unwrap();
+        let mut iso = pose;
+        // Kinematic: 2 mm into the pad. Dynamic: resting on the face, pushed with 10 N.
+        let depth = if kinematic { -0.002 } else { 0.0005 };
+        iso.translation.vector =
+            (pose * nalgebra::Point3::new(0.0, 0.0, pad.half_extents.z + 0.01 + depth)).coords;
+        let builder = if kinematic {
+            RigidBodyBuilder::kinematic_position_based()
+        } else {
+            RigidBodyBuilder::dynamic()
+                .gravity_scale(0.0)
+                .lock_rotations()
+        };
+        let body = w
+            .physics
+            .bodies
+            .insert(builder.pose(iso_to_rapier(&iso)).build());
+        let col = ColliderBuilder::cuboid(0.03, 0.03, 0.01)
+            .mass(0.2)
+            .collision_groups(sim::conventions::prop_groups())
+            .build();
+        w.physics
+            .colliders
+            .insert_with_parent(col, body, &mut w.physics.bodies);
+        if !kinematic && let Some(rb) = w.physics.bodies.get_mut(body) {
+            let n = pose.rotation * Vector3::z();
+            rb.add_force(sim::convert::vec_to_rapier(&(-n * 10.0)), true);
+        }
+        let mut f = 0.0;
+        for k in 0..120 {
+            w.step();
+            if k >= 60 {
+                f += w.pad_forces_n()[idx] / 60.0;
+            }
+        }
+        let unsolved = w.unsolved_pad_contacts();
+        if kinematic {
+            assert_eq!(f, 0.0);
+            assert!(
+                unsolved.iter().any(|(i, _)| *i == idx),
+                "kinematic contact not reported: {unsolved:?}"
+            );
+        } else {
+            assert!((f - 10.0).abs() < 0.2, "dynamic push read {f} N");
+            assert!(unsolved.is_empty(), "{unsolved:?}");
+        }
+    }
+}

@@ -183,6 +183,9 @@ pub(crate) fn build(
         .friction(friction)
         .restitution(0.0)
         .collision_groups(robot_groups())
+        // Also detect (unsolvable) contacts with fixed/kinematic bodies, so that
+        // `unsolved_pad_contacts` can report them instead of silently reading 0 N.
+        .active_collision_types(ActiveCollisionTypes::all())
         .build();
         pads.push(
             world

@@ -268,6 +268,38 @@ impl RobotWorld {
             })
     }
 
+    /// Pads in contact (penetrating) with a collider that the solver cannot push against
+    /// them because neither body is dynamic — e.g. a kinematic or fixed body on a torso
+    /// pad. Such contacts read 0 N; make pressing bodies dynamic. (sensor, other collider)
+    pub fn unsolved_pad_contacts(&self) -> Vec<(usize, ColliderHandle)> {
+        let dynamic = |c: ColliderHandle| {
+            self.physics
+                .colliders
+                .get(c)
+                .and_then(|c| c.parent())
+                .and_then(|b| self.physics.bodies.get(b))
+                .is_some_and(|b| b.is_dynamic())
+        };
+        let mut out = Vec::new();
+        for (i, h) in self.built.pads.iter().enumerate() {
+            for p in self.physics.narrow_phase.contact_pairs_with(*h) {
+                let other = if p.collider1 == *h {
+                    p.collider2
+                } else {
+                    p.collider1
+                };
+                let touching = p
+                    .manifolds()
+                    .iter()
+                    .any(|m| m.points.iter().any(|pt| pt.dist <= 0.0));
+                if touching && !dynamic(*h) && !dynamic(other) {
+                    out.push((i, other));
+                }
+            }
+        }
+        out
+    }
+
     /// Mean pad forces (N) over the steps since the last call (zero if none), then reset.
     /// Call once per sample (every [`crate::conventions::SUBSTEPS`] steps).
     pub fn take_mean_pad_forces(&mut self) -> [f64; SENSOR_COUNT] {
