@@ -4,7 +4,7 @@
 //! at the closed embrace.
 
 use nalgebra::{Point3, Vector3};
-use rapier3d::parry::query::{Ray, RayCast};
+use rapier3d::parry::query::Ray;
 use robots::{RobotModel, Side, mirror_arm_q};
 use sim::convert::{point_to_rapier, vec_to_rapier};
 use sim::robot::{RobotCollider, RobotWorld, SimConfig};
@@ -19,7 +19,7 @@ fn uncovered(model: &RobotModel, q: &[f64]) -> Vec<(String, usize)> {
         .filter_map(|(h, c)| world.robot_collider(h).map(|r| (r, c)))
         .collect();
     let mut bad = Vec::new();
-    for (i, s) in model.sensors().iter().enumerate() {
+    for s in model.sensors() {
         let pose = links[s.link] * s.pose;
         let n = pose.rotation * Vector3::z();
         let mut misses = 0;
