@@ -177,7 +177,9 @@ impl BipConfig {
                     continue;
                 }
                 let y = demo.select_columns(&cols);
-                let w = basis.fit(&y, self.ridge)?;
+                let w = basis.fit(&y, self.ridge).map_err(|e| {
+                    Error::Numerical(format!("demo {j} ({} samples): {e}", demo.nrows()))
+                })?;
                 let resid = &basis.design(demo.nrows()) * &w - &y;
                 for (k, &d) in cols.iter().enumerate() {
                     mse[d] += resid.column(k).norm_squared() / demo.nrows() as f64;
@@ -263,7 +265,12 @@ impl BipConfig {
                 let weights: Vec<DMatrix<f64>> = data
                     .demos()
                     .iter()
-                    .map(|d| uniform.fit(d, self.ridge))
+                    .enumerate()
+                    .map(|(j, d)| {
+                        uniform.fit(d, self.ridge).map_err(|e| {
+                            Error::Numerical(format!("MIFS, demo {j} ({} samples): {e}", d.nrows()))
+                        })
+                    })
                     .collect::<Result<_>>()?;
                 let scores = |col: usize| {
                     let mut c = DMatrix::zeros(weights.len(), uniform.len());
