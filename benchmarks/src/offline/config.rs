@@ -1,0 +1,85 @@
+//! Configuration of the offline (Table I) protocol.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// Everything `table1` needs besides the dataset and the master seed. TOML section
+/// `[table1]` of `--config` (with `[table1.bip]` mirroring [`bip::BipConfig`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Table1Config {
+    /// Cross-validation folds (paper: 10).
+    pub folds: usize,
+    /// Phase look-aheads ℓ (phase units, ≥ 0); the table's row blocks. Paper: 0, 0.05, 0.1.
+    pub look_aheads: Vec<f64>,
+    /// Base BIP configuration; each variant sets its feature mode / groups / OLS on top.
+    pub bip: bip::BipConfig,
+    /// Extra Gaussian noise on the recorded sensor values (raw units, standard deviation),
+    /// re-quantised to 0–255; 0 = the data as recorded. For sensitivity sweeps.
+    pub sensor_noise_raw: f64,
+    /// Extra Gaussian noise on visible keypoints (pixels, standard deviation); 0 = as recorded.
+    pub pose_noise_px: f64,
+    /// The held-out demo whose traces feed Figs. 6–7: index into the kept demos.
+    pub plot_demo: usize,
+}
+
+impl Default for Table1Config {
+    fn default() -> Self {
+        Table1Config {
+            folds: 10,
+            look_aheads: vec![0.0, 0.05, 0.10],
+            bip: bip::BipConfig::default(),
+            sensor_noise_raw: 0.0,
+            pose_noise_px: 0.0,
+            plot_demo: 0,
+        }
+    }
+}
+
+impl Table1Config {
+    /// Checks every field; the error names the first offending one.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |field: &str, reason: String| Err(Error::arg(format!("table1.{field}"), reason));
+        if self.folds < 2 {
+            return bad("folds", format!("must be at least 2, got {}", self.folds));
+        }
+        if self.look_aheads.is_empty() {
+            return bad("look_aheads", "must list at least one look-ahead".into());
+        }
+        for (i, &l) in self.look_aheads.iter().enumerate() {
+            if !(l.is_finite() && (0.0..=1.0).contains(&l)) {
+                return bad(
+                    &format!("look_aheads[{i}]"),
+                    format!("must be in [0, 1], got {l}"),
+                );
+            }
+        }
+        let mut keys: Vec<String> = self
+            .look_aheads
+            .iter()
+            .map(|&l| look_ahead_key(l))
+            .collect();
+        keys.sort();
+        if let Some(w) = keys.windows(2).find(|w| w[0] == w[1]) {
+            return bad("look_aheads", format!("look-ahead {} appears twice", w[0]));
+        }
+        for (field, v) in [
+            ("sensor_noise_raw", self.sensor_noise_raw),
+            ("pose_noise_px", self.pose_noise_px),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(field, format!("must be finite and >= 0, got {v}"));
+            }
+        }
+        self.bip
+            .validate()
+            .map_err(|e| Error::arg("table1.bip", e.to_string()))?;
+        Ok(())
+    }
+}
+
+/// The JSON key of a look-ahead: two decimals, e.g. `"0.05"`.
+pub fn look_ahead_key(l: f64) -> String {
+    format!("{l:.2}")
+}
