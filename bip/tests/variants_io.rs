@@ -320,3 +320,27 @@ fn every_variant_predicts_operator_force_from_contact() {
         maes[2]
     );
 }
+
+#[test]
+fn more_observations_than_members_uses_woodbury_and_tracks_phase() {
+    // 8 observed DoFs, 4 members: the E × E (Woodbury) form of the gain.
+    let m = BipConfig::default().fit(&hug_dataset(4, 9)).unwrap();
+    assert_eq!(m.ensemble_size(), 4);
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(8);
+    let t = 90;
+    let demo = hug_demo(t, 1.0, &mut rng);
+    let mut f = m.filter();
+    let mut err = 0.0;
+    for i in 0..t {
+        let row: Vec<f64> = demo.row(i).iter().copied().collect();
+        f.update(&row).unwrap();
+        err += (f.phase().phase - i as f64 / (t - 1) as f64).abs();
+    }
+    assert!(f.ensemble().iter().all(|v| v.is_finite()));
+    // pose_x observes the phase directly (noise 0.02): the mean phase error stays small.
+    assert!(
+        err / (t as f64) < 0.03,
+        "mean phase error {}",
+        err / t as f64
+    );
+}
