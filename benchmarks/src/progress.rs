@@ -130,6 +130,12 @@ mod tests {
     }
 
     #[test]
+    fn bar_is_visible_only_on_a_terminal() {
+        let b = Bar::new("test", false);
+        assert_eq!(b.is_hidden(), !std::io::stderr().is_terminal());
+    }
+
+    #[test]
     fn recorder_keeps_order() {
         let r = Recorder::default();
         r.started(2);

@@ -197,6 +197,28 @@ fn bad_sweep_parameters_and_config_are_reported() {
 }
 
 #[test]
+fn unwritable_output_is_reported() {
+    let whole = tempfile::tempdir().unwrap();
+    shard_run(whole.path(), Shard::ALL);
+    let blocker = whole.path().join("blocker");
+    std::fs::write(&blocker, b"x").unwrap();
+    let out = blocker.join("out");
+    let o = hugbench(&[
+        "merge",
+        whole.path().to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let line = stderr_line(&o);
+    assert!(
+        line.starts_with("hugbench merge: ")
+            && line.contains("blocker/out: cannot create directory"),
+        "{line}"
+    );
+}
+
+#[test]
 fn sweep_dry_run_lists_the_shard() {
     let o = hugbench(&[
         "sweep",

@@ -62,11 +62,17 @@ fn dataset() -> Dataset {
     )
 }
 
-fn written() -> (tempfile::TempDir, Dataset) {
+fn write_fresh() -> (tempfile::TempDir, Dataset) {
     let dir = tempfile::tempdir().unwrap();
     let ds = dataset();
     write_dataset(dir.path(), &ds).unwrap();
     (dir, ds)
+}
+
+/// A private copy of a dataset written once by [`write_dataset`] (its fsyncs are slow),
+/// with the in-memory dataset it holds.
+fn written() -> (tempfile::TempDir, Dataset) {
+    (copy_of_template(), dataset())
 }
 
 fn load_err(dir: &Path) -> String {
@@ -86,10 +92,23 @@ fn demo_file(dir: &Path, id: &str, file: &str) -> std::path::PathBuf {
 
 #[test]
 fn round_trip_is_exact() {
-    let (dir, ds) = written();
+    let (dir, ds) = write_fresh();
     let back = load_dataset(dir.path()).unwrap();
     assert_eq!(back, ds);
     assert_eq!(back.kept().count(), 2);
+}
+
+#[test]
+fn temporaries_left_by_a_killed_writer_are_ignored() {
+    let (dir, ds) = written();
+    let d = demo_dir(dir.path(), "d001");
+    fs::write(d.join(".pose.npy.tmp.4242.3.17"), b"\x93NUMPY partial").unwrap();
+    fs::write(
+        dir.path().join(".manifest.json.tmp.4242.9.1"),
+        b"{\"version\"",
+    )
+    .unwrap();
+    assert_eq!(load_dataset(dir.path()).unwrap(), ds);
 }
 
 #[test]
@@ -344,7 +363,7 @@ fn invalid_records_are_refused_before_anything_is_written() {
 
 #[test]
 fn interrupted_rewrite_never_leaves_a_complete_looking_dataset() {
-    let (dir, _) = written();
+    let (dir, _) = write_fresh();
     // A second run whose third demo cannot be written (its directory is blocked).
     let mut ds2 = dataset();
     ds2.manifest.seed = 8;
@@ -378,7 +397,7 @@ const FILES: [&str; 7] = [
 /// One written dataset shared by the property cases (fsync-heavy writes done once).
 fn copy_of_template() -> tempfile::TempDir {
     static TEMPLATE: std::sync::OnceLock<tempfile::TempDir> = std::sync::OnceLock::new();
-    let template = TEMPLATE.get_or_init(|| written().0);
+    let template = TEMPLATE.get_or_init(|| write_fresh().0);
     let dir = tempfile::tempdir().unwrap();
     copy_tree(template.path(), dir.path());
     dir

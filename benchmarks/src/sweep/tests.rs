@@ -233,6 +233,31 @@ fn resume_skips_points_already_written() {
 }
 
 #[test]
+fn leftovers_of_a_killed_run_are_ignored_and_recomputed() {
+    let dir = tempfile::tempdir().unwrap();
+    run(dir.path(), Shard { index: 0, count: 2 }, 1);
+    // A run killed mid-write leaves only a temporary beside the final name.
+    let points = dir.path().join(POINTS_DIR);
+    fs::write(points.join(".7.json.tmp.999.0.0"), b"{\"index\": 7, \"par").unwrap();
+    fs::write(points.join("007.json"), b"not canonical").unwrap();
+    let err = merge(&[dir.path().to_path_buf()], dir.path())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("6 of 12 points missing (e.g. 1, 3, 5, 7, 9, 11)"),
+        "{err}"
+    );
+    let s = run(dir.path(), Shard::ALL, 2);
+    assert_eq!((s.computed, s.reused), (6, 6));
+    let fresh = tempfile::tempdir().unwrap();
+    run(fresh.path(), Shard::ALL, 1);
+    assert_eq!(
+        read(&dir.path().join(SWEEP_JSON)),
+        read(&fresh.path().join(SWEEP_JSON))
+    );
+}
+
+#[test]
 fn failing_job_names_the_point_and_keeps_finished_ones() {
     let dir = tempfile::tempdir().unwrap();
     let pool = jobs::pool(Some(1)).unwrap();
