@@ -99,6 +99,19 @@ fn round_trip_is_exact() {
 }
 
 #[test]
+fn writing_is_byte_deterministic() {
+    let (a, _) = write_fresh();
+    let (b, _) = write_fresh();
+    for f in FILES {
+        assert_eq!(
+            fs::read(a.path().join(f)).unwrap(),
+            fs::read(b.path().join(f)).unwrap(),
+            "{f}"
+        );
+    }
+}
+
+#[test]
 fn temporaries_left_by_a_killed_writer_are_ignored() {
     let (dir, ds) = written();
     let d = demo_dir(dir.path(), "d001");
