@@ -111,6 +111,10 @@ fn mass_resting_on_a_pad_reads_m_g() {
         let want = m * 9.81 * nz;
         let avg = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
         let (fs, fl) = (avg(&solver), avg(&lagged));
+        println!(
+            "m = {m} kg: solver {fs:.3} N, lagged {fl:.3} N, m·g·n_z {:.3} N",
+            m * 9.81 * nz
+        );
         assert!(nz > 0.95, "pad not facing up: n_z = {nz}");
         let qd_max = w.qd().iter().fold(0.0f64, |a, v| a.max(v.abs()));
         assert!(qd_max < 1e-2, "arm still moving: {qd_max} rad/s");
@@ -206,6 +210,10 @@ fn force_rises_with_motor_torque() {
             }
         }
         forces.push(sum / 120.0);
+        println!(
+            "torque_scale {scale}: left-arm pad force {:.2} N",
+            sum / 120.0
+        );
     }
     for p in forces.windows(2) {
         assert!(
@@ -277,4 +285,51 @@ fn unsolvable_torso_contacts_are_reported_not_silent() {
             assert!(unsolved.is_empty(), "{unsolved:?}");
         }
     }
+}
+
+/// Two identical runs (arms swinging into a block) give bit-identical joint angles and
+/// pad forces: the world is reproducible (rapier's enhanced-determinism feature).
+#[test]
+fn identical_runs_are_bit_identical() {
+    let model = RobotModel::builtin().unwrap();
+    let run = || {
+        let mut w = RobotWorld::new(&model, &SimConfig::default()).unwrap();
+        let block = w.physics.bodies.insert(
+            RigidBodyBuilder::fixed()
+                .translation(Vec3::new(0.45, 0.55, 0.75))
+                .build(),
+        );
+        let col = ColliderBuilder::cuboid(0.05, 0.2, 0.3)
+            .collision_groups(sim::conventions::prop_groups())
+            .build();
+        w.physics
+            .colliders
+            .insert_with_parent(col, block, &mut w.physics.bodies);
+        let mut t = [0.0; 12];
+        for (k, d) in model.commanded_dofs().iter().enumerate() {
+            t[k] = model.rest_q()[*d] - if k == 0 { 0.8 } else { 0.0 };
+        }
+        w.set_targets(&t).unwrap();
+        let mut trace = Vec::new();
+        for _ in 0..120 {
+            w.step();
+            trace.extend(w.q());
+            trace.extend(w.pad_forces_n());
+        }
+        trace
+    };
+    let (a, b) = (run(), run());
+    // Not vacuous: the arm does hit the block.
+    let max_force = a
+        .chunks(75)
+        .map(|c| c[14..].iter().sum::<f64>())
+        .fold(0.0, f64::max);
+    assert!(
+        max_force > 1.0,
+        "no contact in the determinism run: {max_force}"
+    );
+    assert_eq!(
+        a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        b.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    );
 }
