@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::behaviour::{Behaviour, GroundTruth, Phase, TrialPlan};
 use super::body::{ADDUCTION, ELBOW, FLEXION, KEYPOINT_COUNT, PartnerBody, SegmentPose};
-use super::observation::{CONTACT_THRESHOLD_N, Observation};
+use super::observation::{CONTACT_THRESHOLD_N, Observation, Senses};
 use super::segments::Side;
 use super::spec::{PartnerSpec, WrapStyle, check_range};
 use crate::Result;
@@ -255,9 +255,16 @@ impl Partner {
         self.squeeze
     }
 
-    /// Senses the robot (contact forces, free distance ahead). Call after a step.
+    /// Senses the robot after a step: contact forces always; the chest gap while
+    /// approaching and the arms' proximity while embracing, the phases that use them
+    /// (otherwise those fields keep their defaults; [`Observation::measure`] gives
+    /// everything).
     pub fn observe(&self, world: &PhysicsWorld) -> Observation {
-        Observation::measure(world, &self.body)
+        let senses = Senses {
+            chest_gap: matches!(self.phase, Phase::Approaching | Phase::PausedArmsRaised),
+            arm_proximity: matches!(self.phase, Phase::Wrapping | Phase::Holding),
+        };
+        Observation::measure_with(world, &self.body, senses)
     }
 
     /// Segment poses for rendering.

@@ -26,6 +26,6 @@ mod agent;
 pub use agent::{Partner, StartPose, Trial};
 pub use behaviour::{Behaviour, GroundTruth, Phase, TrialPlan};
 pub use body::{KEYPOINT_COUNT, KEYPOINT_NAMES, SegmentKind, SegmentPose, SegmentShape};
-pub use observation::{CONTACT_THRESHOLD_N, Observation};
+pub use observation::{CONTACT_THRESHOLD_N, Observation, Senses};
 pub use population::{Population, sample_population};
 pub use spec::{BodySpec, Habits, PartnerSpec, Sex, WrapStyle, read_partners, write_partners};

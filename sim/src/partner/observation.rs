@@ -18,6 +18,22 @@ pub const NEAR_MARGIN_M: f64 = 0.04;
 /// Clearance below which an arm counts as approaching the robot (m).
 pub const APPROACH_MARGIN_M: f64 = 0.15;
 
+/// Which scene queries an observation makes besides the contact forces (ray casts
+/// for the chest gap, shape intersections for arm proximity).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Senses {
+    pub chest_gap: bool,
+    pub arm_proximity: bool,
+}
+
+impl Senses {
+    /// Every query.
+    pub const ALL: Senses = Senses {
+        chest_gap: true,
+        arm_proximity: true,
+    };
+}
+
 /// One tick's perception. `Default` is "nothing sensed" (no contact, nothing ahead).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Observation {
@@ -64,8 +80,15 @@ impl Observation {
         }
     }
 
-    /// Measures the current contact state of `body` in `world` (after a step).
+    /// Measures everything: contact forces, chest gap and arm proximity of `body` in
+    /// `world` (after a step).
     pub fn measure(world: &PhysicsWorld, body: &PartnerBody) -> Observation {
+        Self::measure_with(world, body, Senses::ALL)
+    }
+
+    /// Measures the contact forces, and the scene queries selected by `senses`
+    /// (fields not selected keep their `Default` values).
+    pub fn measure_with(world: &PhysicsWorld, body: &PartnerBody, senses: Senses) -> Observation {
         let dt = world.integration_parameters.dt as f64;
         let forward = body.forward();
         let mut obs = Observation::default();
@@ -104,9 +127,13 @@ impl Observation {
                 }
             }
         }
-        obs.chest_gap_m = chest_gap(world, body, &forward);
-        obs.arm_near_robot = arm_near(world, body, NEAR_MARGIN_M);
-        obs.arm_approaching_robot = arm_near(world, body, APPROACH_MARGIN_M);
+        if senses.chest_gap {
+            obs.chest_gap_m = chest_gap(world, body, &forward);
+        }
+        if senses.arm_proximity {
+            obs.arm_near_robot = arm_near(world, body, NEAR_MARGIN_M);
+            obs.arm_approaching_robot = arm_near(world, body, APPROACH_MARGIN_M);
+        }
         obs
     }
 }
