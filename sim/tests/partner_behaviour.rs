@@ -325,3 +325,44 @@ fn despawn_removes_everything() {
     assert_eq!(w.multibody_joints.multibodies().count(), 0);
     w.step();
 }
+
+/// Mean wrist height (m) and mean minimum arm force (N) over a short hug's hold.
+fn hold_wrists(wrap: WrapStyle) -> (f64, f64) {
+    let (mut w, _) = box_world();
+    let mut spec = PartnerSpec::default();
+    spec.habits.trial_noise = 0.0;
+    spec.habits.wrap = wrap;
+    let trial = Trial {
+        behaviour: Behaviour::StandardHugShort,
+        seed: 2,
+    };
+    let mut p = Partner::spawn(&mut w, &spec, StartPose::facing_robot(1.2), &trial).expect("spawn");
+    let (mut z, mut f, mut n) = (0.0, 0.0, 0);
+    let mut t = 0.0;
+    while t < 9.0 && p.phase() != Phase::Releasing {
+        let obs = tick(&mut w, &mut p, t);
+        t += DT;
+        if p.phase() == Phase::Holding {
+            let k = p.keypoints_3d(&w);
+            z += 0.5 * (k[3].z + k[6].z);
+            f += obs.right_arm_force_n.min(obs.left_arm_force_n);
+            n += 1;
+        }
+    }
+    assert!(n > 100, "{wrap:?}: hold of {n} steps");
+    (z / n as f64, f / n as f64)
+}
+
+#[test]
+fn over_arm_wraps_sit_higher_than_under_arm_wraps_and_both_squeeze() {
+    let (z_under, f_under) = hold_wrists(WrapStyle::Under);
+    let (z_over, f_over) = hold_wrists(WrapStyle::Over);
+    assert!(
+        z_over > z_under + 0.1,
+        "wrists at {z_over} m (over) vs {z_under} m (under)"
+    );
+    assert!(
+        f_under > 5.0 && f_over > 5.0,
+        "arm forces {f_under} N (under), {f_over} N (over)"
+    );
+}

@@ -149,7 +149,10 @@ pub struct GroundTruth {
     pub arm_raise_start_s: Option<f64>,
     /// Arms fully raised.
     pub arm_raise_end_s: Option<f64>,
-    /// First contact with the robot that stopped the approach.
+    /// First contact with the robot that stopped the approach (torso contact, or an
+    /// arm pressing with more than `ARM_STOP_FORCE_N`). Never set by
+    /// `hugging_without_contact`, which backs off from any touch: judge accidental
+    /// touches from the contact forces.
     pub contact_s: Option<f64>,
     /// Arms start closing.
     pub wrap_start_s: Option<f64>,
