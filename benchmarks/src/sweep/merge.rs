@@ -12,10 +12,12 @@ use crate::error::{Error, Result};
 use crate::io;
 
 /// What [`merge`] wrote.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct MergeSummary {
     /// Points in the merged sweep.
     pub points: usize,
+    /// Plots written (SVG + PNG per numeric result field, at most [`super::MAX_PLOTS`] fields).
+    pub plots: Vec<PathBuf>,
 }
 
 /// `sweep.json`.
@@ -29,7 +31,7 @@ struct SweepFile<'a> {
 }
 
 /// Combines the point files of `dirs` (shard outputs of one sweep, possibly the same
-/// directory) into `out/sweep.json` and `out/sweep.csv`, sorted by point index. The
+/// directory) into `out/sweep.json`, `out/sweep.csv` and `out/plots/`, sorted by point index. The
 /// result depends only on the points, never on how they were sharded. Errors: missing or
 /// differing `grid.json`, a malformed or mismatched point file, the same point with
 /// different results in two directories, or missing points (listed).
@@ -107,8 +109,10 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeSummary> {
         &out.join(SWEEP_CSV),
         super::csv::sweep_csv(&grid, &points).as_bytes(),
     )?;
+    let plots = super::plot::write_sweep_plots(out, &grid, &points)?;
     Ok(MergeSummary {
         points: points.len(),
+        plots,
     })
 }
 

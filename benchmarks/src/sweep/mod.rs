@@ -7,6 +7,7 @@
 //! OUT/points/<i>.json    {"index", "params", "result"} per grid point, atomic
 //! OUT/sweep.json         all points in index order (written by merge)
 //! OUT/sweep.csv          one row per point: index, params, flattened result fields
+//! OUT/plots/sweep_<metric>.{svg,png}   each numeric result field vs the first varying parameter
 //! ```
 //! Point `i` (row-major over the axes in the order given, last axis fastest) belongs to
 //! shard `i mod N`. Shards may write to one shared `OUT` or to separate directories;
@@ -16,11 +17,13 @@ mod csv;
 mod grid;
 mod merge;
 mod params;
+mod plot;
 mod run;
 
 pub use grid::{Axis, Grid, MAX_POINTS, Point, Shard};
 pub use merge::{MergeSummary, merge};
 pub use params::{Kind, ParamSpec, Registry, Value};
+pub use plot::{MAX_PLOTS, PLOTS_DIR};
 pub use run::{PointRecord, RunSummary, point_path, run_sweep};
 
 /// `OUT/grid.json`.

@@ -168,13 +168,32 @@ fn sharded_and_merged_equals_unsharded() {
     let merged = tempfile::tempdir().unwrap();
     let dirs: Vec<_> = parts.iter().rev().map(|d| d.path().to_path_buf()).collect();
     assert_eq!(merge(&dirs, merged.path()).unwrap().points, 12);
-    for f in [SWEEP_JSON, SWEEP_CSV] {
+    for f in [
+        SWEEP_JSON,
+        SWEEP_CSV,
+        "plots/sweep_xy.svg",
+        "plots/sweep_xy.png",
+        "plots/sweep_detail.sum.svg",
+    ] {
         assert_eq!(
             read(&whole.path().join(f)),
             read(&merged.path().join(f)),
             "{f}"
         );
     }
+    let plots: Vec<_> = fs::read_dir(whole.path().join(PLOTS_DIR))
+        .unwrap()
+        .collect();
+    assert_eq!(
+        plots.len(),
+        4,
+        "SVG + PNG per numeric field (the string field has none)"
+    );
+    let svg = String::from_utf8(read(&whole.path().join("plots/sweep_xy.svg"))).unwrap();
+    assert!(
+        svg.contains("xy vs x") && svg.contains("y=6"),
+        "title and legend rendered"
+    );
 
     // Shards sharing one directory, merged in place.
     let shared = tempfile::tempdir().unwrap();
