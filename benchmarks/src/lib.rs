@@ -12,6 +12,7 @@ pub mod offline;
 pub mod plots;
 pub mod progress;
 pub mod report;
+pub mod render;
 pub mod stats;
 pub mod sweep;
 

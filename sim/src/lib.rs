@@ -8,6 +8,7 @@ pub mod conventions;
 pub mod convert;
 pub mod error;
 pub mod partner;
+pub mod record;
 pub mod robot;
 pub mod sensor;
 
