@@ -258,6 +258,27 @@ mod tests {
     }
 
     #[test]
+    fn placeholders_exit_2_and_failures_exit_1_with_one_line() {
+        let e = crate::commands::not_built("the experiment is missing");
+        assert_eq!(exit_code(&e), 2);
+        assert_eq!(
+            error_line("online", &e),
+            "hugbench online: not built yet (the experiment is missing)"
+        );
+        let e = anyhow::Error::from(crate::Error::invalid(
+            "d/manifest.json",
+            "version",
+            "unsupported\nversion",
+        ))
+        .context("loading dataset");
+        assert_eq!(exit_code(&e), 1);
+        assert_eq!(
+            error_line("table1", &e),
+            "hugbench table1: loading dataset: d/manifest.json: version: unsupported version"
+        );
+    }
+
+    #[test]
     fn config_sections_deserialize_strictly() {
         #[derive(Debug, Default, PartialEq, serde::Deserialize)]
         #[serde(deny_unknown_fields)]

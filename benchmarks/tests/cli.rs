@@ -58,39 +58,6 @@ fn help_covers_every_command() {
     }
 }
 
-/// Commands that are still placeholders. When you build one, move it to
-/// `commands_with_missing_input_fail_cleanly` (or give it its own test).
-#[test]
-fn unbuilt_commands_say_so_and_exit_2() {
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("o");
-    let out = out.to_str().unwrap();
-    let toml = tmp.path().join("p.toml");
-    let cases: [&[&str]; 5] = [
-        &["sensors", "--out", out],
-        &[
-            "partners",
-            "sample",
-            "--n",
-            "3",
-            "--out",
-            toml.to_str().unwrap(),
-        ],
-        &["sweep", "--param", "look_ahead=0,0.1", "--out", out],
-        &["reproduce", "--out", out],
-        &["perf", "--out", out],
-    ];
-    for args in cases {
-        let o = hugbench(args);
-        let line = stderr_line(&o);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {line}");
-        assert!(
-            line.starts_with(&format!("hugbench {}: not built yet", args[0])),
-            "{line}"
-        );
-    }
-}
-
 /// Commands given an input file that does not exist fail with one line: exit 2 saying
 /// "not built yet" while they are placeholders, exit 1 naming the problem once built.
 #[test]

@@ -70,8 +70,8 @@ fn merged_shards_equal_unsharded_sweep() {
 }
 
 #[test]
-fn unbuilt_commands_exit_2_and_bad_parameters_exit_1() {
-    let err = run_args(["hugbench", "online", "--data", "d", "--out", "o"]).unwrap_err();
+fn placeholders_exit_2_and_bad_parameters_exit_1() {
+    let err = benchmarks::commands::not_built("not here");
     assert_eq!(exit_code(&err), 2);
     let err = run_args([
         "hugbench",
