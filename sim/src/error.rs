@@ -22,6 +22,9 @@ pub enum Error {
         field: String,
         reason: String,
     },
+    /// The retargeting controller rejected its configuration or a tick's input.
+    #[error("retarget: {0}")]
+    Retarget(#[from] retarget::Error),
     /// A configuration or spec value is out of range.
     #[error("invalid `{field}`: {reason}")]
     Invalid { field: String, reason: String },

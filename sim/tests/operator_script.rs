@@ -1,0 +1,131 @@
+//! The scripted operator without physics: scripted observations in, decisions out.
+//! Oracles: the reaction delay between cue and action, forces only while squeezing,
+//! release on a pressure drop, seeded style and noise.
+
+use robots::{Channel, RobotModel};
+use sim::camera::Keypoint;
+use sim::conventions::SAMPLE_DT;
+use sim::episode::{Controller, FrameObs};
+use sim::operator::{OPEN_LEFT, OperatorConfig, OperatorPhase, ScriptedOperator};
+
+fn obs(model: &RobotModel, frame: usize, distance: f64, sensors: [u8; 61]) -> FrameObs {
+    FrameObs {
+        frame,
+        t_s: (frame + 1) as f64 * SAMPLE_DT,
+        dt_s: SAMPLE_DT,
+        keypoints: [Keypoint::MISSING; 8],
+        pose: [0.0; 16],
+        sensors,
+        q: model.rest_q(),
+        partner_distance_m: Some(distance),
+    }
+}
+
+fn indices(model: &RobotModel, prefix: &str) -> Vec<usize> {
+    let g = model.groups();
+    (0..61).filter(|&i| g[model.sensors()[i].group].starts_with(prefix)).collect()
+}
+
+/// A scripted partner: approaches from 2.0 m at 0.5 m/s to 0.3 m, presses the chest and
+/// back with `press` raw from 4 s to 7 s, then backs away. Arm pads read 40 once the
+/// operator is squeezing or closing.
+fn script(model: &RobotModel, op: &mut ScriptedOperator, seconds: f64, press: u8) -> Vec<(f64, OperatorPhase, [f64; 8], [f64; 12])> {
+    let chest = indices(model, "chest");
+    let back = indices(model, "back");
+    let arms: Vec<usize> = Channel::ALL.iter().flat_map(|c| model.channel_sensors(*c)).collect();
+    let mut out = Vec::new();
+    let frames = (seconds / SAMPLE_DT) as usize;
+    for k in 0..frames {
+        let t = (k + 1) as f64 * SAMPLE_DT;
+        let d = if t < 7.0 { (2.0 - 0.5 * t).max(0.3) } else { 0.3 + 0.5 * (t - 7.0) };
+        let mut s = [0u8; 61];
+        if (4.0..7.0).contains(&t) {
+            for &i in chest.iter().chain(&back) {
+                s[i] = press;
+            }
+        }
+        if matches!(op.phase(), OperatorPhase::Closing | OperatorPhase::Squeezing) && t < 7.2 {
+            for &i in &arms {
+                s[i] = 40;
+            }
+        }
+        let cmd = op.tick(&obs(model, k, d, s)).expect("tick");
+        out.push((t, op.phase(), cmd.reference_force, cmd.reference_q));
+    }
+    out
+}
+
+#[test]
+fn cues_are_answered_after_the_reaction_delay() {
+    let model = RobotModel::builtin().expect("model");
+    let cfg = OperatorConfig { style_spread: 0.0, ..OperatorConfig::default() };
+    let mut op = ScriptedOperator::new(&model, &cfg, 5).expect("operator");
+    let trace = script(&model, &mut op, 10.0, 60);
+    let ev = *op.events();
+    // The partner is approaching below 1.9 m from the first frame with d < 1.9 (t > 0.2 s).
+    let raise = ev.raise_s.expect("raises");
+    assert!((raise - (0.2 + cfg.reaction_delay_s)).abs() <= 2.0 * SAMPLE_DT, "raise at {raise}");
+    // The partner stops at 0.3 m at t = 3.4 s (inside close_distance_m): after 0.2 s
+    // standing still plus one reaction delay the operator closes (before the body
+    // contact at 4 s would have cued it).
+    let close = ev.close_s.expect("closes");
+    let want = 3.4 + 0.2 + cfg.reaction_delay_s;
+    assert!((close - want).abs() <= 2.0 * SAMPLE_DT, "close at {close}, want {want}");
+    let squeeze = ev.squeeze_s.expect("squeezes");
+    // Pressure drops at 7 s → release after the smoothing and the delay, within 1 s.
+    let release = ev.release_s.expect("releases");
+    assert!(release > 7.0 && release < 8.0, "release at {release}");
+    assert!(ev.done_s.is_some_and(|d| d > release));
+    // No force before squeezing; forces during the hold; none after release + 1 s.
+    for (t, _, f, _) in &trace {
+        let max = f.iter().cloned().fold(0.0, f64::max);
+        if *t < squeeze {
+            assert_eq!(max, 0.0, "force {max} at {t} before squeezing");
+        }
+        if *t > release + 1.0 {
+            assert!(max < 0.5, "force {max} at {t} after release");
+        }
+        assert!(max <= cfg.max_force_raw);
+    }
+    let hold: Vec<f64> = trace.iter().filter(|x| x.0 > squeeze + 1.0 && x.0 < 7.0).map(|x| x.2[0]).collect();
+    assert!(!hold.is_empty() && hold.iter().all(|&f| f > 0.5 * cfg.base_force_raw), "hold forces {hold:?}");
+    // Arms open (the open posture) before contact, back at rest at the end.
+    let before = trace.iter().find(|x| x.0 > 3.5).expect("frame");
+    assert!((before.3[0] - OPEN_LEFT[0]).abs() < 1e-9, "left j1 {} before contact", before.3[0]);
+    let rest = model.rest_q();
+    let last = trace.last().expect("frames").3;
+    let l1 = model.arm_dofs(robots::Side::Left)[0];
+    assert!((last[0] - rest[l1]).abs() < 1e-9);
+}
+
+#[test]
+fn harder_partner_pressure_gets_a_harder_squeeze() {
+    let model = RobotModel::builtin().expect("model");
+    let cfg = OperatorConfig { style_spread: 0.0, force_noise_raw: 0.0, ..OperatorConfig::default() };
+    let mean_hold = |press: u8| {
+        let mut op = ScriptedOperator::new(&model, &cfg, 5).expect("operator");
+        let trace = script(&model, &mut op, 7.0, press);
+        let v: Vec<f64> = trace.iter().filter(|x| x.0 > 6.0 && x.0 < 7.0).map(|x| x.2[1]).collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let (soft, hard) = (mean_hold(20), mean_hold(100));
+    // Oracle: the steady reference is style · (base + gain · P); with unit style the
+    // difference is gain · ΔP · weight (forearm distal weight 1.0), after smoothing.
+    let want = cfg.match_gain * 80.0 * cfg.channel_weights[1];
+    assert!((hard - soft - want).abs() < 0.1 * want, "soft {soft}, hard {hard}, want Δ {want}");
+}
+
+#[test]
+fn style_and_noise_follow_the_seed() {
+    let model = RobotModel::builtin().expect("model");
+    let cfg = OperatorConfig::default();
+    let run = |seed| {
+        let mut op = ScriptedOperator::new(&model, &cfg, seed).expect("operator");
+        script(&model, &mut op, 8.0, 60).into_iter().map(|x| x.2).collect::<Vec<_>>()
+    };
+    assert_eq!(run(1), run(1));
+    assert_ne!(run(1), run(2));
+    assert!(OperatorConfig { reaction_delay_s: -1.0, ..cfg.clone() }.validate().is_err());
+    let e = OperatorConfig { max_force_raw: 900.0, ..cfg }.validate().unwrap_err().to_string();
+    assert!(e.contains("max_force_raw"), "{e}");
+}
