@@ -28,6 +28,8 @@
 //!             "frames": 240, "kept": true, "reason": "contact on both arms"}]}
 //! ```
 //! Dropped demonstrations (`kept: false`, `reason` says why) are listed and stored too.
+//! Only demos listed in the manifest belong to the dataset; other directories under
+//! `demos/` and dot-files (temporaries of an interrupted writer) are ignored.
 //! `meta.json` holds `id`, `participant`, `behaviour`, `kept`, `reason` (equal to the
 //! manifest entry) plus free-form fields: the partner spec, the demo's seed, and any
 //! ground-truth event times.
