@@ -1,24 +1,203 @@
-//! `hugbench reproduce --out OUT [--preset quick|paper]`.
+//! `hugbench reproduce --out OUT [--preset quick|paper]`: dataset, Table I, the online
+//! protocol, and `OUT/report.md` tying them together.
+//!
+//! Layout: `OUT/data/` (dataset), `OUT/table1/` (table1.json, table1.md, figures),
+//! `OUT/online/` (when the online protocol exists), `OUT/report.md`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use super::Preset;
 use crate::cli::Common;
+use crate::dataset;
+use crate::offline::{self, Table1Config};
+use crate::report::{self, DataSource, OnlineSection, ReproduceReport, Stage};
 
 /// Arguments of `hugbench reproduce`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Output directory (dataset, table1, online, report.md)
+    /// Output directory (data/, table1/, online/, report.md)
     #[arg(long, value_name = "OUT")]
     pub out: PathBuf,
     /// Protocol size
     #[arg(long, value_enum, default_value_t = Preset::Quick)]
     pub preset: Preset,
+    /// Use this existing dataset instead of generating one
+    #[arg(long, value_name = "DIR", conflicts_with = "synthetic")]
+    pub data: Option<PathBuf>,
+    /// Use the synthetic hug-like fixture instead of the simulator (a pipeline check; the
+    /// report says so)
+    #[arg(long)]
+    pub synthetic: bool,
+    /// Cross-validation folds [default: 5 for quick, 10 for paper]
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(2..=1000))]
+    pub folds: Option<usize>,
+}
+
+/// Synthetic fixture size per preset: (demos, frame range).
+fn synthetic_size(p: Preset) -> (usize, (usize, usize)) {
+    match p {
+        Preset::Quick => (40, (90, 180)),
+        Preset::Paper => (150, (150, 300)),
+    }
+}
+
+fn default_folds(p: Preset) -> usize {
+    match p {
+        Preset::Quick => 5,
+        Preset::Paper => 10,
+    }
+}
+
+/// The online stage. The closed-loop protocol (issue 9) fills this in: train on `data`,
+/// write into `out`, and return the markdown for the report. Until then it reports
+/// honestly that nothing was run.
+pub fn online_stage(_data: &Path, _out: &Path, _common: &Common) -> anyhow::Result<OnlineSection> {
+    Ok(OnlineSection::NotRun {
+        reason: "the closed-loop online protocol is not built yet in this version of hugbench"
+            .into(),
+    })
+}
+
+/// Provides the dataset in `OUT/data` (or `--data`): reuse, synthesise, or generate.
+fn dataset_stage(
+    args: &Args,
+    common: &Common,
+    data_dir: &Path,
+) -> anyhow::Result<(DataSource, String)> {
+    let seed = common.seed();
+    if let Some(d) = &args.data {
+        dataset::load_manifest(d)?;
+        return Ok((
+            DataSource::Given,
+            format!("hugbench table1 --data {}", d.display()),
+        ));
+    }
+    if args.synthetic {
+        let (n, frames) = synthetic_size(args.preset);
+        let ds = offline::fixture::synthetic_dataset(seed, n, frames)?;
+        let reuse = dataset::load_dataset(data_dir).is_ok_and(|old| old == ds);
+        if !reuse {
+            dataset::write_dataset(data_dir, &ds)?;
+        }
+        return Ok((
+            DataSource::Synthetic,
+            format!(
+                "(synthetic fixture: {n} demos, {}–{} frames, seed {seed})",
+                frames.0, frames.1
+            ),
+        ));
+    }
+    let cmd = format!(
+        "hugbench generate --out {} --preset {} --seed {seed}",
+        data_dir.display(),
+        args.preset.as_str()
+    );
+    if let Ok(m) = dataset::load_manifest(data_dir)
+        && m.seed == seed
+        && m.preset == args.preset.as_str()
+    {
+        return Ok((DataSource::Reused, cmd));
+    }
+    let gen_args = super::generate::Args {
+        out: data_dir.to_path_buf(),
+        preset: args.preset,
+        partners: None,
+    };
+    super::generate::run(&gen_args, common)?;
+    Ok((DataSource::Generated, cmd))
 }
 
 /// Runs the command.
-pub fn run(_args: &Args, _common: &Common) -> anyhow::Result<()> {
-    Err(super::not_built(
-        "the reproduction pipeline is not implemented in this build",
-    ))
+pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
+    let out = &args.out;
+    std::fs::create_dir_all(out).map_err(|e| crate::Error::io(out, "create directory", e))?;
+    let seed = common.seed();
+    let jobs = common.pool()?.current_num_threads();
+    let data_dir = args.data.clone().unwrap_or_else(|| out.join("data"));
+    let mut stages = Vec::new();
+
+    let t = Instant::now();
+    let (source, data_cmd) = dataset_stage(args, common, &data_dir)?;
+    stages.push(Stage {
+        name: "dataset".into(),
+        command: data_cmd,
+        wall_s: t.elapsed().as_secs_f64(),
+    });
+
+    let t = Instant::now();
+    let mut cfg: Table1Config = super::table1::config(args.folds, common)?;
+    if args.folds.is_none()
+        && common
+            .config_section::<toml::Table>("table1")?
+            .get("folds")
+            .is_none()
+    {
+        cfg.folds = default_folds(args.preset);
+    }
+    let t1_dir = out.join("table1");
+    let run = super::table1::table1(&data_dir, &t1_dir, &cfg, common)?;
+    stages.push(Stage {
+        name: "table1".into(),
+        command: format!(
+            "hugbench table1 --data {} --out {} --folds {} --seed {seed}",
+            data_dir.display(),
+            t1_dir.display(),
+            cfg.folds
+        ),
+        wall_s: t.elapsed().as_secs_f64(),
+    });
+
+    let t = Instant::now();
+    let online_dir = out.join("online");
+    let online = online_stage(&data_dir, &online_dir, common)?;
+    if matches!(online, OnlineSection::Done { .. }) {
+        stages.push(Stage {
+            name: "online".into(),
+            command: format!(
+                "hugbench online --data {} --out {} --seed {seed}",
+                data_dir.display(),
+                online_dir.display()
+            ),
+            wall_s: t.elapsed().as_secs_f64(),
+        });
+    }
+
+    let mut command = format!(
+        "hugbench reproduce --out {} --preset {} --seed {seed}",
+        out.display(),
+        args.preset.as_str()
+    );
+    if args.synthetic {
+        command.push_str(" --synthetic");
+    }
+    if let Some(d) = &args.data {
+        command.push_str(&format!(" --data {}", d.display()));
+    }
+    if let Some(f) = args.folds {
+        command.push_str(&format!(" --folds {f}"));
+    }
+    if let Some(c) = &common.config {
+        command.push_str(&format!(" --config {}", c.display()));
+    }
+    let rel = |p: &Path| p.strip_prefix(out).unwrap_or(p).display().to_string();
+    let rep = ReproduceReport {
+        command,
+        preset: args.preset.as_str().into(),
+        seed,
+        jobs,
+        data_source: source,
+        data_dir: rel(&data_dir),
+        table1: &run.result,
+        table1_md: offline::table1_markdown(&run.result),
+        table1_dir: rel(&t1_dir),
+        online,
+        stages,
+    };
+    report::write_report(out, &rep)?;
+    common.say(&format!(
+        "reproduce: wrote {}",
+        out.join("report.md").display()
+    ));
+    Ok(())
 }

@@ -1,8 +1,11 @@
-//! `hugbench sweep --param NAME=v1,v2 ... --out OUT [--shard K/N]`.
+//! `hugbench sweep --param NAME=v1,v2 ... --data DIR --out OUT [--shard K/N]`: Table I
+//! over a parameter grid; each point is an independent, seeded cross-validation.
 
 use std::path::PathBuf;
 
 use crate::cli::Common;
+use crate::offline::{self, SWEEP_JOB};
+use crate::progress::Silent;
 use crate::sweep::{Grid, Registry, Shard};
 
 /// Arguments of `hugbench sweep`.
@@ -16,9 +19,15 @@ pub struct Args {
         required_unless_present = "list_params"
     )]
     pub params: Vec<String>,
+    /// Dataset directory every point is evaluated on (from `hugbench generate`)
+    #[arg(long, value_name = "DIR", required_unless_present_any = ["list_params", "dry_run"])]
+    pub data: Option<PathBuf>,
     /// Output directory (grid.json, points/, sweep.json, sweep.csv); reruns resume
     #[arg(long, value_name = "OUT", required_unless_present_any = ["list_params", "dry_run"])]
     pub out: Option<PathBuf>,
+    /// Cross-validation folds per point [default: 10, or [table1] folds of --config]
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(2..=1000))]
+    pub folds: Option<usize>,
     /// Run only points i with i mod N == K (K is 0-based), e.g. for a Slurm job array
     #[arg(long, value_name = "K/N", default_value = "0/1")]
     pub shard: Shard,
@@ -46,14 +55,41 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
         }
         return Ok(());
     }
-    let grid = Grid::parse("unassigned", common.seed(), &args.params, &registry)?;
+    let grid = Grid::parse(SWEEP_JOB, common.seed(), &args.params, &registry)?;
+    let base = super::table1::config(args.folds, common)?;
+    // Check every point's configuration before any work starts.
+    for p in grid.shard_points(args.shard) {
+        offline::apply_point(&base, grid.seed, &p)?;
+    }
     if args.dry_run {
         for p in grid.shard_points(args.shard) {
             println!("{}\t{}", p.index, p.label());
         }
         return Ok(());
     }
-    Err(super::not_built(
-        "no experiment is wired to sweep points yet (the grid and shard are valid; --dry-run lists them)",
-    ))
+    let (Some(data), Some(out)) = (&args.data, &args.out) else {
+        anyhow::bail!("--data and --out are required to run a sweep");
+    };
+    let ds = crate::dataset::load_dataset(data)?;
+    let pool = common.pool()?;
+    let bar = common.progress("sweep points");
+    let summary = crate::sweep::run_sweep(out, &grid, args.shard, &pool, &bar, |p| {
+        let (cfg, seed) = offline::apply_point(&base, grid.seed, p)?;
+        // Nested in the same pool: folds × variants of each point share its threads.
+        let run = offline::run_table1(&ds, &cfg, seed, &pool, &Silent)?;
+        Ok(offline::point_result(&run.result))
+    })?;
+    common.say(&format!(
+        "sweep: {} points in shard {} ({} computed, {} reused){}",
+        summary.shard_points,
+        args.shard,
+        summary.computed,
+        summary.reused,
+        if summary.merged {
+            format!("; wrote {}", out.join(crate::sweep::SWEEP_JSON).display())
+        } else {
+            String::new()
+        }
+    ));
+    Ok(())
 }

@@ -48,7 +48,12 @@ pub fn write_outputs(run: &Table1Run, out: &Path) -> crate::Result<Vec<PathBuf>>
 }
 
 /// Loads the dataset, runs the protocol in the `--jobs` pool and writes the outputs.
-pub fn table1(data: &Path, out: &Path, cfg: &Table1Config, common: &Common) -> anyhow::Result<Table1Run> {
+pub fn table1(
+    data: &Path,
+    out: &Path,
+    cfg: &Table1Config,
+    common: &Common,
+) -> anyhow::Result<Table1Run> {
     let ds = crate::dataset::load_dataset(data)?;
     let pool = common.pool()?;
     let bar = common.progress("table1 folds × methods");
@@ -66,7 +71,12 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
         .marks
         .best
         .get("0.00")
-        .map(|m| m.iter().map(|(k, v)| format!("{k}: {v}")).collect::<Vec<_>>().join(", "))
+        .map(|m| {
+            m.iter()
+                .map(|(k, v)| format!("{k}: {v}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
         .unwrap_or_default();
     common.say(&format!(
         "table1: {} demos, {} folds, {:.1} s; best at look-ahead 0.00 — {best}; wrote {}",

@@ -48,6 +48,14 @@ fn label(metric: &str) -> &'static str {
 
 fn fmt_value(v: f64, metric: &str) -> String {
     if metric == "joints" {
+        format!("{v:.4}")
+    } else {
+        format!("{v:.2}")
+    }
+}
+
+fn fmt_paper(v: f64, metric: &str) -> String {
+    if metric == "joints" {
         format!("{v:.3}")
     } else {
         format!("{v:.2}")
@@ -99,7 +107,7 @@ fn block(
                     && c < variants.len()
                     && let Some(p) = paper_value(key, metric, c)
                 {
-                    cell = format!("{cell} ({})", fmt_value(p, metric));
+                    cell = format!("{cell} ({})", fmt_paper(p, metric));
                 }
                 let _ = write!(out, "{cell} | ");
             }

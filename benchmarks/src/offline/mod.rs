@@ -23,16 +23,20 @@ mod evaluate;
 pub mod fixture;
 mod folds;
 mod markdown;
+mod sweep;
 mod table;
 
 pub use config::{Table1Config, look_ahead_key};
-pub use data::{Mapping, Noise, RAW_DOFS, raw_series, training_series};
+pub use data::{
+    Mapping, Noise, RAW_DOFS, column_means as column_means_of, raw_series, training_series,
+};
 pub use evaluate::{
     CONTROLLED, Errors, METRICS, MeanTrajectory, Trace, controlled, forecast_shift, run_filter,
     score,
 };
 pub use folds::assign_folds;
 pub use markdown::{PAPER, table1_markdown};
+pub use sweep::{SWEEP_JOB, apply_point, point_result, variant_key};
 pub use table::{
     ALPHA, BASELINE_NAME, DatasetInfo, Forecast, Marks, PerDemo, Scores, Table1Result, TestInfo,
     mark,

@@ -89,15 +89,26 @@ pub fn render_report(r: &ReproduceReport<'_>) -> String {
          not depend on the thread count).\n",
         r.preset, r.seed, r.jobs
     );
-    let _ = writeln!(o, "Reproduce everything with:\n\n```sh\n{}\n```\n", r.command);
-    let _ = writeln!(o, "## Stages\n\n| stage | command | wall time (s) |\n|---|---|---|");
+    let _ = writeln!(
+        o,
+        "Reproduce everything with:\n\n```sh\n{}\n```\n",
+        r.command
+    );
+    let _ = writeln!(
+        o,
+        "## Stages\n\n| stage | command | wall time (s) |\n|---|---|---|"
+    );
     for s in &r.stages {
         let _ = writeln!(o, "| {} | `{}` | {:.1} |", s.name, s.command, s.wall_s);
     }
     let _ = writeln!(o, "\n## Dataset\n");
     let source = match r.data_source {
-        DataSource::Generated => "generated in this run by `hugbench generate` (simulated partners, scripted operator, physics)",
-        DataSource::Reused => "reused from a complete earlier `hugbench generate` run in the same directory",
+        DataSource::Generated => {
+            "generated in this run by `hugbench generate` (simulated partners, scripted operator, physics)"
+        }
+        DataSource::Reused => {
+            "reused from a complete earlier `hugbench generate` run in the same directory"
+        }
         DataSource::Given => "given with `--data`",
         DataSource::Synthetic => {
             "**the synthetic hug-like fixture (`--synthetic`), NOT the physics simulation**: seeded analytic \
@@ -130,9 +141,10 @@ pub fn render_report(r: &ReproduceReport<'_>) -> String {
     let _ = writeln!(
         o,
         "Fig. 6 analogue — predicted vs true shoulder-pitch joints and mean hand-channel force at each \
-         look-ahead, held-out demo `{}` ({}); larger look-aheads respond earlier:\n\n![fig6]({d}/{}.png)\n",
-        t.demo_ids.get(t.config.plot_demo).map_or("?", String::as_str),
-        "Group + OLS",
+         look-ahead, held-out demo `{}` (Group + OLS); larger look-aheads respond earlier:\n\n![fig6]({d}/{}.png)\n",
+        t.demo_ids
+            .get(t.config.plot_demo)
+            .map_or("?", String::as_str),
         crate::plots::FIG6
     );
     let _ = writeln!(

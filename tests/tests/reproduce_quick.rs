@@ -1,0 +1,124 @@
+//! End to end: dataset → table1 → report through the CLI, on the quick preset's
+//! synthetic fixture (`--synthetic`; the physics generator is exercised by its own tests).
+
+use std::path::Path;
+
+use benchmarks::cli::run_args;
+use benchmarks::offline::Table1Result;
+
+fn reproduce(out: &Path, seed: u64, jobs: usize) {
+    let out_s = out.to_str().unwrap().to_string();
+    let seed_s = seed.to_string();
+    let jobs_s = jobs.to_string();
+    run_args([
+        "hugbench",
+        "reproduce",
+        "--out",
+        &out_s,
+        "--preset",
+        "quick",
+        "--synthetic",
+        "--seed",
+        &seed_s,
+        "--jobs",
+        &jobs_s,
+        "--quiet",
+    ])
+    .unwrap();
+}
+
+/// table1.json (parsed strictly into the result type) with its timing field zeroed.
+fn table(out: &Path) -> Table1Result {
+    let mut t: Table1Result = benchmarks::io::read_json(&out.join("table1/table1.json")).unwrap();
+    assert!(t.wall_s > 0.0);
+    t.wall_s = 0.0;
+    t
+}
+
+/// The file bytes with the `"wall_s": ...` line removed (byte-level determinism).
+fn table_bytes(out: &Path) -> String {
+    let text = std::fs::read_to_string(out.join("table1/table1.json")).unwrap();
+    text.lines()
+        .filter(|l| !l.trim_start().starts_with("\"wall_s\""))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn quick_reproduction_is_complete_beats_the_baseline_and_is_deterministic() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b, c) = (
+        dir.path().join("a"),
+        dir.path().join("b"),
+        dir.path().join("c"),
+    );
+    reproduce(&a, 7, 2);
+    reproduce(&b, 7, 2);
+    reproduce(&c, 7, 1);
+    let ta = table(&a);
+    assert_eq!(ta, table(&b), "two runs with the same seed differ");
+    assert_eq!(ta, table(&c), "--jobs 1 and --jobs 2 differ");
+    assert_eq!(table_bytes(&a), table_bytes(&b));
+    assert_eq!(table_bytes(&a), table_bytes(&c));
+
+    let names: Vec<&str> = ta.variants.iter().map(|v| v.name.as_str()).collect();
+    assert_eq!(names, ["All", "MIFS", "Group", "Group + OLS"]);
+    assert_eq!(ta.folds, 5);
+    assert_eq!(ta.baseline.name, "training mean trajectory");
+    assert_eq!(ta.look_aheads, ["0.00", "0.05", "0.10"]);
+    for key in ["0.00", "0.05", "0.10"] {
+        for metric in ["joints", "left", "right"] {
+            let base = ta.baseline.mae[key].get(metric).unwrap();
+            assert!(base.is_finite() && base > 0.0);
+            for v in ta.variants.iter().chain(&ta.forecast.variants) {
+                let e = v.mae[key].get(metric).unwrap();
+                assert!(e.is_finite() && e > 0.0, "{} {key} {metric}: {e}", v.name);
+                assert_eq!(v.per_demo[key].get(metric).len(), ta.demos);
+                if key == "0.00" {
+                    // The reference at t vs truth at t: inference must beat the fixed script.
+                    assert!(e < base, "{} {metric}: {e} vs baseline {base}", v.name);
+                }
+            }
+            assert!(names.contains(&ta.marks.best[key][metric].as_str()));
+            assert!(ta.marks.worse_than_best[key].contains_key(metric));
+            assert!(ta.forecast.marks.best[key].contains_key(metric));
+        }
+    }
+    assert!(
+        ta.variants
+            .iter()
+            .all(|v| v.state_dim.is_some_and(|d| d > 2))
+    );
+
+    for f in ["fig6_lookahead", "fig7_phase", "mae_lookahead"] {
+        let png = std::fs::read(a.join(format!("table1/{f}.png"))).unwrap();
+        assert_eq!(&png[..4], b"\x89PNG", "{f}.png");
+        let svg = std::fs::read_to_string(a.join(format!("table1/{f}.svg"))).unwrap();
+        assert!(
+            svg.contains("<svg") && svg.contains("<text"),
+            "{f}.svg has no text"
+        );
+    }
+    let md = std::fs::read_to_string(a.join("table1/table1.md")).unwrap();
+    assert!(
+        md.contains("Group + OLS") && md.contains("(0.180)"),
+        "paper numbers missing:\n{md}"
+    );
+    let report = std::fs::read_to_string(a.join("report.md")).unwrap();
+    assert!(report.contains("hugbench reproduce --out"));
+    assert!(report.contains("NOT the physics simulation"));
+    assert!(report.contains("Online evaluation") && report.contains("Not run"));
+    assert!(report.contains("table1/fig6_lookahead.png"));
+}
+
+#[test]
+fn table1_on_a_missing_dataset_is_one_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let err = run_args(["hugbench", "table1", "--data", d, "--out", d]).unwrap_err();
+    let line = benchmarks::cli::error_line("table1", &err);
+    assert!(
+        line.contains("manifest.json") && !line.contains('\n'),
+        "{line}"
+    );
+}
