@@ -93,7 +93,8 @@ fn axes(view: View) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
     }
 }
 
-/// World-space bounding spheres (centre, radius) of every body in every frame.
+/// World-space bounding spheres (centre, radius) of every body in every frame (box
+/// corners as points).
 fn bounding_spheres(rec: &Recording) -> Vec<(Point3<f64>, f64)> {
     let mut out = Vec::new();
     let mut push = |body: &nalgebra::Isometry3<f64>, s: &BodyShape| {
@@ -112,11 +113,16 @@ fn bounding_spheres(rec: &Recording) -> Vec<(Point3<f64>, f64)> {
                 origin,
                 half_extents,
                 ..
-            } => (
-                origin,
-                vec![[0.0; 3]],
-                Vector3::from(half_extents.map(|v| v as f64)).norm(),
-            ),
+            } => {
+                let h = half_extents;
+                let corners = (0..8)
+                    .map(|k| {
+                        let sg = |bit: usize| if k >> bit & 1 == 1 { 1.0 } else { -1.0 };
+                        [sg(0) * h[0], sg(1) * h[1], sg(2) * h[2]]
+                    })
+                    .collect();
+                (origin, corners, 0.0)
+            }
             BodyShape::Ball { origin, radius } => (origin, vec![[0.0; 3]], *radius as f64),
         };
         let iso = body * pose_from_f32(origin);
