@@ -135,6 +135,7 @@ fn hold_arm_force(strength: f64) -> f64 {
 fn squeezes_harder_with_higher_strength() {
     let weak = hold_arm_force(0.2);
     let strong = hold_arm_force(0.6);
+    println!("arm force over the hold: strength 0.2 → {weak:.1} N, 0.6 → {strong:.1} N");
     // The arms are blocked, so the force follows the torque limit (3× here).
     assert!(weak > 5.0, "weak squeeze {weak} N");
     assert!(strong > 2.0 * weak, "strong {strong} N vs weak {weak} N");
@@ -212,7 +213,11 @@ fn answer_to_robot(gain: f64, plate_force_n: f64) -> (f64, f64, f64) {
 fn feels_the_robots_squeeze_and_answers_it() {
     let plate = 80.0;
     let (level0, felt0, arm0) = answer_to_robot(0.0, plate);
-    let (level1, felt1, arm1) = answer_to_robot(0.5, plate);
+    let (level1, felt1, arm1) = answer_to_robot(3.0, plate);
+    println!(
+        "plate {plate} N: gain 0 felt {felt0:.1} N level {level0:.3} arms {arm0:.1} N; \
+         gain 3 felt {felt1:.1} N level {level1:.3} arms {arm1:.1} N"
+    );
     // The felt squeeze is the plate's push (within 10 %): the solver's impulse on the
     // back, read from the narrow phase.
     assert!(
@@ -223,11 +228,13 @@ fn feels_the_robots_squeeze_and_answers_it() {
         (felt1 - plate).abs() < 0.1 * plate,
         "felt {felt1} N for a {plate} N plate"
     );
-    // Gain 0 keeps the preferred strength; gain 0.5 adds 0.5 × felt / 100 N.
+    // Gain 0 keeps the preferred strength; gain 3 answers with
+    // 0.2 · (1 + 3 · tanh(felt / 100 N)).
     assert!((level0 - 0.2).abs() < 1e-9, "level {level0}");
+    let expected = 0.2 * (1.0 + 3.0 * (felt1 / 100.0).tanh());
     assert!(
-        (level1 - (0.2 + 0.5 * felt1 / 100.0)).abs() < 0.03,
-        "level {level1}"
+        (level1 - expected).abs() < 0.02,
+        "level {level1}, expected {expected}"
     );
     assert!(
         arm1 > 1.5 * arm0,
@@ -273,6 +280,10 @@ fn larger_partners_reach_the_robot_earlier() {
     let large = PartnerSpec::at_percentile(Sex::Male, 0.95).expect("large");
     let (reach_s, contact_s) = approach_times(&small);
     let (reach_l, contact_l) = approach_times(&large);
+    println!(
+        "chest at x = 1 m: small {reach_s:.3} s, large {reach_l:.3} s; \
+         chest contact: small {contact_s:.3} s, large {contact_l:.3} s"
+    );
     assert!(
         reach_l < reach_s,
         "reach: large {reach_l} s, small {reach_s} s"

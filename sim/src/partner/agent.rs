@@ -84,7 +84,9 @@ const WRAP_TORQUE: f64 = 0.2;
 const RELEASE_TORQUE: f64 = 0.06;
 /// Squeeze ramp-up time (s).
 const SQUEEZE_RAMP_S: f64 = 0.3;
-/// Robot force in newtons per unit of `response_gain`.
+/// Felt robot force (N) at which the partner's answer reaches 76 % (tanh 1) of its
+/// maximum: squeeze = strength · (1 + response_gain · tanh(felt / this)). Bounded, so
+/// a partner and an operator who both match each other cannot run away.
 pub const RESPONSE_REFERENCE_N: f64 = 100.0;
 /// Arm contact force that stops the approach even without torso contact (N).
 pub const ARM_STOP_FORCE_N: f64 = 10.0;
@@ -436,8 +438,8 @@ impl Partner {
 
         // --- squeeze answer to the robot (first-order lag) ---
         let wanted = (p.squeeze_strength
-            + p.response_gain * obs.felt_squeeze_n / RESPONSE_REFERENCE_N)
-            .clamp(0.0, 1.0);
+            * (1.0 + p.response_gain * (obs.felt_squeeze_n / RESPONSE_REFERENCE_N).tanh()))
+        .clamp(0.0, 1.0);
         if self.phase == Phase::Holding {
             let a = (dt / p.response_time_s).min(1.0);
             self.squeeze += (wanted - self.squeeze) * a;

@@ -251,7 +251,7 @@ impl Population {
         let raise_dur = u(0.6, 1.4);
         let wrap_dur = u(0.8, 1.6);
         let under = u(0.0, 1.0) < 0.7;
-        let strength = u(0.2, 0.6);
+        let strength = u(0.1, 0.4);
         let press = u(10.0, 40.0);
         let short = u(1.0, 2.2);
         let long = u(3.0, 6.0);

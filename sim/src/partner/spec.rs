@@ -106,8 +106,9 @@ pub struct Habits {
     pub release_duration_s: f64,
     /// Distance stepped back after the hug (m), 0.2–2.5.
     pub step_back_m: f64,
-    /// How strongly the partner answers the robot's squeeze (0–3): extra squeeze
-    /// fraction per 100 N of robot force felt on the torso (see `agent`).
+    /// How strongly the partner answers the robot's squeeze (0–3): the squeeze
+    /// becomes strength · (1 + gain · tanh(felt / 100 N)), felt being the robot's
+    /// force on the partner's back (see `agent`).
     pub response_gain: f64,
     /// Time constant of that answer (s), 0.05–2.
     pub response_time_s: f64,
@@ -127,7 +128,7 @@ impl Default for Habits {
             arm_raise_duration_s: 1.0,
             wrap_duration_s: 1.2,
             wrap: WrapStyle::Under,
-            squeeze_strength: 0.35,
+            squeeze_strength: 0.25,
             chest_press_n: 25.0,
             short_hold_s: 1.5,
             long_hold_s: 4.0,
