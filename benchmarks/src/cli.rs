@@ -177,9 +177,19 @@ pub fn exit_code(err: &anyhow::Error) -> u8 {
     }
 }
 
-/// The single stderr line for a failed `command`.
+/// The single stderr line for a failed `command`: the error chain joined by ": ",
+/// skipping causes whose text an outer message already includes (many error types
+/// print their source inside their own message).
 pub fn error_line(command: &str, err: &anyhow::Error) -> String {
-    format!("hugbench {command}: {err:#}").replace(['\n', '\r'], " ")
+    let mut line = format!("hugbench {command}");
+    for cause in err.chain() {
+        let text = cause.to_string();
+        if !text.is_empty() && !line.contains(&text) {
+            line.push_str(": ");
+            line.push_str(&text);
+        }
+    }
+    line.replace(['\n', '\r'], " ")
 }
 
 /// Parses `args` (including the program name), runs the command, prints any error as
@@ -276,6 +286,19 @@ mod tests {
             error_line("table1", &e),
             "hugbench table1: loading dataset: d/manifest.json: version: unsupported version"
         );
+    }
+
+    #[test]
+    fn error_line_does_not_repeat_a_source_already_in_the_message() {
+        #[derive(Debug, thiserror::Error)]
+        #[error("{path}: {source}")]
+        struct Wrapped {
+            path: String,
+            source: std::io::Error,
+        }
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "No such file");
+        let e = anyhow::Error::from(Wrapped { path: "e.jsonl".into(), source: io }).context("loading episode");
+        assert_eq!(error_line("render", &e), "hugbench render: loading episode: e.jsonl: No such file");
     }
 
     #[test]

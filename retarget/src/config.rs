@@ -41,14 +41,21 @@ pub struct RetargetConfig {
     /// On release (no reference force on an arm) the force offset of each joint
     /// returns towards the reference motion at this speed (rad/s).
     pub release_speed_rad_per_s: f64,
-    /// Minimum distance between the origins of the two hand links (m), checked by
-    /// forward kinematics on the commanded targets.
+    /// Minimum clearance between the two hands' padded surfaces (m): distance between
+    /// the hand links' collision capsules (segment distance minus radii), checked by
+    /// forward kinematics on the commanded targets. A step that would bring the hands
+    /// closer than this, and closer than they already are, is shortened or dropped.
     pub min_hand_distance_m: f64,
     /// Torque-limit proxy, joints 1–6 (rad): the sim's position motors saturate
     /// when the target leads the measured angle by more than max torque / stiffness,
     /// so the force offset never pushes a target further than this from the
     /// measured joint angle (beyond it more offset would buy no more torque).
+    /// Default 0.1 rad = 1 / `sim::robot::SimConfig::kp_per_torque` (10 /rad).
     pub max_motor_lead_rad: [f64; 6],
+    /// Vertical embrace axis (x, y in the torso/world frame, m): where the partner's
+    /// torso is expected. Before contact, each channel presses with its pads that
+    /// face this axis (pads tile each link all around, so "inward" needs a target).
+    pub embrace_axis_m: [f64; 2],
 }
 
 impl Default for RetargetConfig {
@@ -64,8 +71,9 @@ impl Default for RetargetConfig {
             force_cap_raw: 160.0,
             cap_backoff_speed_m_per_s: 0.05,
             release_speed_rad_per_s: 0.5,
-            min_hand_distance_m: 0.2,
-            max_motor_lead_rad: [0.3; 6],
+            min_hand_distance_m: 0.02,
+            max_motor_lead_rad: [0.1; 6],
+            embrace_axis_m: [0.4, 0.0],
         }
     }
 }
@@ -138,6 +146,11 @@ impl RetargetConfig {
         for &lead in &self.max_motor_lead_rad {
             positive(lead, "max_motor_lead_rad")?;
         }
+        check(
+            self.embrace_axis_m.iter().all(|v| v.is_finite()),
+            "embrace_axis_m",
+            format!("must be finite, got {:?}", self.embrace_axis_m),
+        )?;
         Ok(())
     }
 }
@@ -252,6 +265,13 @@ mod tests {
                     ..d.clone()
                 },
                 "max_motor_lead_rad",
+            ),
+            (
+                RetargetConfig {
+                    embrace_axis_m: [f64::NAN, 0.0],
+                    ..d.clone()
+                },
+                "embrace_axis_m",
             ),
         ];
         for (cfg, field) in cases {

@@ -11,7 +11,7 @@
 //!    above it, gets one task row: the mean press speed of its pads as a
 //!    function of the arm's joints 1–6 (pad Jacobians; pads weighted by their reading
 //!    when the channel is in contact; before contact by how squarely they face the
-//!    embrace centre, the mean of the two hands' and the chest's pad centres). Its commanded speed
+//!    vertical embrace axis `embrace_axis_m`, where the partner is expected). Its commanded speed
 //!    is the admittance law b = k · dead_band(ref − measured), capped at
 //!    `max_pad_speed_m_per_s`: press (wrap further) while below the reference,
 //!    including before contact, back off above it, hold inside the dead band.
@@ -22,6 +22,9 @@
 //! 3. With no reference force on the arm (release) each joint's offset also returns
 //!    towards 0 at at least `release_speed_rad_per_s` (unless the back-off law moves
 //!    that joint the other way), so the arm opens towards the reference motion.
+//!    Near the other hand (clearance below `min_hand_distance_m` + 3 cm) a fifth,
+//!    heavier-weighted row holds the arm's share of the hand separation speed at 0,
+//!    or pushes the hands apart below the minimum.
 //! 4. Hard cap: if any pad of the arm, or any chest/back pad, reads above
 //!    `force_cap_raw`, every channel of the arm in contact backs off at
 //!    `cap_backoff_speed_m_per_s` and none presses, whatever the reference.
@@ -29,20 +32,21 @@
 //!    target would leave the position limits or lead the measured joint angle by more
 //!    than `max_motor_lead_rad` (torque proxy; also the anti-windup); the targets are
 //!    clamped to the position limits and to one rate-limited step from the previous
-//!    target; if the commanded hands come closer than `min_hand_distance_m` (and
-//!    closer than before), the step of both arms is shortened (halved, quartered,
-//!    or dropped).
+//!    target; if the commanded hands' padded capsules come closer than
+//!    `min_hand_distance_m` (and closer than before), the step of both arms is
+//!    shortened (halved, quartered, or dropped).
 //! 6. Infeasible force: a channel still below its reference (by more than the dead
 //!    band) whose pads pressed at less than half the commanded speed after all
 //!    limits (or whose arm was capped) reports its shortfall ref − measured.
 
-use nalgebra::{Point3, RowVector6, Vector3, Vector4, Vector6};
+use nalgebra::{Point3, RowVector6, Vector3, Vector6};
 use robots::{Channel, RobotModel, Side};
 use serde::{Deserialize, Serialize};
 
 use crate::config::RetargetConfig;
-use crate::dls::{self, TaskMatrix};
+use crate::dls::{self, TaskMatrix, TaskVector};
 use crate::error::{Error, Result};
+use crate::hands::{self, HandShape};
 use crate::limits::CommandLimits;
 use crate::pads::{ChannelPads, LinkJacobian, arm_of, channel_pads};
 
@@ -52,6 +56,13 @@ pub const SENSOR_COUNT: usize = 61;
 pub const COMMANDED: usize = 12;
 /// Number of operator force channels.
 pub const CHANNELS: usize = 8;
+
+/// The hand-separation row is active below `min_hand_distance_m` + this (m).
+const HAND_GUARD_M: f64 = 0.03;
+/// Below the minimum, the hands are pushed apart at this rate times the deficit (1/s).
+const HAND_RECOVERY_PER_S: f64 = 4.0;
+/// Least-squares weight of the hand-separation row relative to the pad rows.
+const HAND_ROW_WEIGHT: f64 = 3.0;
 
 /// What an arm is doing this tick.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -107,10 +118,8 @@ pub struct Retargeter {
     pads: [ChannelPads; CHANNELS],
     /// Sensors on neither arm (chest, back).
     body_sensors: Vec<usize>,
-    /// Centre of each hand's pads: carrying link and point in that link's frame.
-    hand_points: [(usize, Point3<f64>); 2],
-    /// Centre of the chest pads (link, point in link), or the root link origin.
-    chest_point: (usize, Point3<f64>),
+    /// Padded capsule of each hand, for the hand–hand clearance.
+    hand_shapes: [HandShape; 2],
     offset: [f64; COMMANDED],
     prev_target: Option<[f64; COMMANDED]>,
     prev_hand_distance: f64,
@@ -152,38 +161,16 @@ fn hand_point(pads: &ChannelPads) -> Result<(usize, Point3<f64>)> {
     Ok((link, Point3::from(sum / n as f64)))
 }
 
-/// Centre of the chest pads (groups named `chest*`), all on one link; the root link
-/// origin if the model has no chest pads.
-fn chest_point(model: &RobotModel) -> Result<(usize, Point3<f64>)> {
-    let groups = model.groups();
-    let chest: Vec<&robots::SensorSpec> = model
-        .sensors()
-        .iter()
-        .filter(|s| groups.get(s.group).is_some_and(|g| g.starts_with("chest")))
-        .collect();
-    let Some(first) = chest.first() else {
-        return Ok((model.root(), Point3::origin()));
-    };
-    if chest.iter().any(|s| s.link != first.link) {
-        return Err(Error::Model {
-            element: "chest sensors".into(),
-            reason: "chest pads must all sit on one link".into(),
-        });
-    }
-    let sum: Vector3<f64> = chest.iter().map(|s| s.pose.translation.vector).sum();
-    Ok((first.link, Point3::from(sum / chest.len() as f64)))
-}
-
 /// Weights of a channel's pads in its task row. In contact: each pad's reading, so
 /// only the loaded pads steer. Before contact: cos² of the angle between the pad's
-/// outward normal and the direction to the embrace centre (pads facing away get 0);
-/// if none faces it, the pad closest to facing it alone.
+/// outward normal and the horizontal direction to the embrace axis (pads facing away
+/// get 0); if none faces it, the pad closest to facing it alone.
 fn pad_weights(
     pads: &ChannelPads,
     pad_poses: &[nalgebra::Isometry3<f64>],
     measured: &[f64],
     contact: bool,
-    centre: &Point3<f64>,
+    axis: &[f64; 2],
 ) -> Vec<f64> {
     if contact {
         return pads.sensors.iter().map(|&s| measured[s].max(0.0)).collect();
@@ -191,10 +178,11 @@ fn pad_weights(
     let cosines: Vec<f64> = pad_poses
         .iter()
         .map(|pose| {
-            let to_centre = centre - Point3::from(pose.translation.vector);
-            let n = to_centre.norm();
+            let p = pose.translation.vector;
+            let to_axis = Vector3::new(axis[0] - p.x, axis[1] - p.y, 0.0);
+            let n = to_axis.norm();
             if n > 1e-9 {
-                (pose.rotation * Vector3::z()).dot(&to_centre) / n
+                (pose.rotation * Vector3::z()).dot(&to_axis) / n
             } else {
                 0.0
             }
@@ -245,7 +233,10 @@ impl Retargeter {
             .filter(|&s| model.sensors()[s].channel.is_none())
             .collect();
         let hand_points = [hand_point(&pads[0])?, hand_point(&pads[4])?];
-        let chest_point = chest_point(model)?;
+        let hand_shapes = [
+            HandShape::of_link(model, hand_points[0].0, hand_points[0].1),
+            HandShape::of_link(model, hand_points[1].0, hand_points[1].1),
+        ];
         Ok(Self {
             model: model.clone(),
             config,
@@ -253,8 +244,7 @@ impl Retargeter {
             limits,
             pads,
             body_sensors,
-            hand_points,
-            chest_point,
+            hand_shapes,
             offset: [0.0; COMMANDED],
             prev_target: None,
             prev_hand_distance: f64::INFINITY,
@@ -308,11 +298,14 @@ impl Retargeter {
         finite_all(&input.q, "q")
     }
 
-    /// Distance between the two hands' pad centres at joint state `q` (m).
+    /// Clearance between the two hands' padded capsules at joint state `q` (m).
     fn hand_distance(&self, q: &[f64]) -> Result<f64> {
         let poses = self.model.link_poses(q)?;
-        let p = |(l, x): (usize, Point3<f64>)| poses[l] * x;
-        Ok((p(self.hand_points[0]) - p(self.hand_points[1])).norm())
+        Ok(hands::clearance(
+            &self.hand_shapes[0],
+            &self.hand_shapes[1],
+            &poses,
+        ))
     }
 
     /// `q` with the commanded dofs replaced by `targets`.
@@ -359,16 +352,8 @@ impl Retargeter {
         let capped = arm_capped[0] || arm_capped[1];
 
         let poses = self.model.link_poses(&input.q)?;
-        let world = |(l, x): (usize, Point3<f64>)| poses[l] * x;
-        // Embrace centre: where the partner's torso would be. Before contact, the pads
-        // facing it lead the wrapping (pads tile each link all around, so a plain mean
-        // of their normals would cancel).
-        let centre = Point3::from(
-            (world(self.hand_points[0]).coords
-                + world(self.hand_points[1]).coords
-                + world(self.chest_point).coords)
-                / 3.0,
-        );
+        let axis = cfg.embrace_axis_m;
+        let hand_gap = hands::closest(&self.hand_shapes[0], &self.hand_shapes[1], &poses);
         let mut new_offset = self.offset;
         let mut rows = [TaskMatrix::zeros(), TaskMatrix::zeros()];
         let mut wanted = [[0.0f64; 4]; 2];
@@ -378,7 +363,7 @@ impl Retargeter {
             let dofs = self.model.arm_dofs(side);
             let cols = [dofs[0], dofs[1], dofs[2], dofs[3], dofs[4], dofs[5]];
             let base = 6 * arm;
-            let mut b = Vector4::zeros();
+            let mut b = TaskVector::zeros();
             let mut any_wants = false;
             let mut any_contact = false;
             let mut jacobians: Vec<(usize, LinkJacobian)> = Vec::new();
@@ -405,7 +390,7 @@ impl Retargeter {
                 let pad_poses: Vec<_> = (0..pads.sensors.len())
                     .map(|j| poses[pads.links[j]] * pads.poses[j])
                     .collect();
-                let weights = pad_weights(pads, &pad_poses, measured, contact, &centre);
+                let weights = pad_weights(pads, &pad_poses, measured, contact, &axis);
                 let mut row = RowVector6::zeros();
                 let mut weight_sum = 0.0;
                 for (j, &w) in weights.iter().enumerate() {
@@ -439,6 +424,31 @@ impl Retargeter {
                     wanted[arm][i] = speed;
                 }
             }
+            // Hands near each other: a fifth row keeps this arm's share of the hand
+            // separation speed at ≥ 0 (pushing apart below the minimum), weighted so
+            // the pad rows work around it instead of through it.
+            if let Some(gap) = hand_gap
+                && (any_wants || any_contact)
+                && gap.clearance < cfg.min_hand_distance_m + HAND_GUARD_M
+            {
+                let (mine, other) = if arm == 0 {
+                    (gap.on_first, gap.on_second)
+                } else {
+                    (gap.on_second, gap.on_first)
+                };
+                let away = mine - other;
+                if away.norm() > 1e-9 {
+                    let away = away.normalize();
+                    let link = self.hand_shapes[arm].link;
+                    let origin = poses[link].translation.vector.into();
+                    let jac = LinkJacobian::new(&self.model, &input.q, link, origin, &cols)?;
+                    let deficit = (cfg.min_hand_distance_m - gap.clearance).max(0.0);
+                    let speed =
+                        (0.5 * HAND_RECOVERY_PER_S * deficit).min(cfg.max_pad_speed_m_per_s);
+                    rows[arm].set_row(4, &(jac.normal_row(&mine, &away) * HAND_ROW_WEIGHT));
+                    b[4] = speed * HAND_ROW_WEIGHT;
+                }
+            }
             mode[arm] = if any_wants && !arm_capped[arm] {
                 Mode::TrackForce
             } else if any_contact || self.offset[base..base + 6].iter().any(|o| *o != 0.0) {
@@ -446,7 +456,43 @@ impl Retargeter {
             } else {
                 Mode::FollowMotion
             };
-            let dq: Vector6<f64> = dls::solve(&rows[arm], &b, cfg.dls_damping_m);
+            // Offset bounds per joint (anti-windup): the offset stops growing where the
+            // target would leave the position limits or lead the measured angle past
+            // the motor-saturation proxy.
+            let mut lo = [0.0; 6];
+            let mut hi = [0.0; 6];
+            for j in 0..6 {
+                let k = base + j;
+                let r = input.reference_q[k];
+                let qm = input.q[self.commanded[k]];
+                let lead = cfg.max_motor_lead_rad[j];
+                hi[j] = self.limits.upper[k].min(qm + lead) - r;
+                lo[j] = self.limits.lower[k].max(qm - lead) - r;
+            }
+            // Joints pinned at a bound are taken out of the task and it is solved again,
+            // so the free joints do the work instead of half a motion that no longer
+            // points anywhere useful.
+            let mut task = rows[arm];
+            let mut dq: Vector6<f64> = dls::solve(&task, &b, cfg.dls_damping_m);
+            for _ in 0..3 {
+                let mut pinned = false;
+                for j in 0..6 {
+                    let o = self.offset[base + j];
+                    let want = dq[j] * dt;
+                    let room = if want > 0.0 { hi[j] - o } else { lo[j] - o };
+                    if want != 0.0
+                        && room * want.signum() < 0.5 * want.abs()
+                        && task.column(j).iter().any(|v| *v != 0.0)
+                    {
+                        task.column_mut(j).fill(0.0);
+                        pinned = true;
+                    }
+                }
+                if !pinned {
+                    break;
+                }
+                dq = dls::solve(&task, &b, cfg.dls_damping_m);
+            }
             for j in 0..6 {
                 let k = base + j;
                 let o = self.offset[k];
@@ -463,17 +509,10 @@ impl Retargeter {
                 let s = self.limits.step(k, dt);
                 step = step.clamp(-s, s);
                 let mut next = o + step;
-                // Anti-windup: stop growing where the target would leave the position
-                // limits or lead the measured angle past the motor-saturation proxy.
-                let r = input.reference_q[k];
-                let qm = input.q[self.commanded[k]];
-                let lead = cfg.max_motor_lead_rad[j];
-                let hi = self.limits.upper[k].min(qm + lead) - r;
-                let lo = self.limits.lower[k].max(qm - lead) - r;
-                if step > 0.0 && next > hi {
-                    next = o.max(hi);
-                } else if step < 0.0 && next < lo {
-                    next = o.min(lo);
+                if step > 0.0 && next > hi[j] {
+                    next = o.max(hi[j]);
+                } else if step < 0.0 && next < lo[j] {
+                    next = o.min(lo[j]);
                 }
                 new_offset[k] = next;
             }

@@ -1,17 +1,22 @@
-//! Damped least squares for the per-arm pad task: up to four scalar rows (one per
-//! channel: the pad's normal speed as a function of the arm's joints 1–6).
+//! Damped least squares for the per-arm task: up to five scalar rows (one per
+//! channel: the pad's normal speed as a function of the arm's joints 1–6; and the
+//! hand–hand separation speed).
 
-use nalgebra::{Matrix4, SMatrix, Vector4, Vector6};
+use nalgebra::{SMatrix, SVector, Vector6};
 
-/// Pad-task rows of one arm: row i maps joint velocities (rad/s) to the normal speed
-/// (m/s) of channel i's pad. Unused rows are zero.
-pub type TaskMatrix = SMatrix<f64, 4, 6>;
+/// Number of task rows per arm: 4 channels + hand separation.
+pub const ROWS: usize = 5;
+/// Task rows of one arm: row i maps joint velocities (rad/s) to a speed (m/s). Unused
+/// rows are zero.
+pub type TaskMatrix = SMatrix<f64, ROWS, 6>;
+/// Commanded speeds of the task rows (m/s).
+pub type TaskVector = SVector<f64, ROWS>;
 
 /// Joint velocities dq minimising |A dq − b|² + λ² |dq|², i.e.
 /// dq = Aᵀ (A Aᵀ + λ² I)⁻¹ b. Zero rows (with zero b) contribute nothing.
-/// `lambda` must be > 0, which keeps the 4 × 4 system positive definite.
-pub fn solve(a: &TaskMatrix, b: &Vector4<f64>, lambda: f64) -> Vector6<f64> {
-    let gram: Matrix4<f64> = a * a.transpose() + Matrix4::identity() * (lambda * lambda);
+/// `lambda` must be > 0, which keeps the system positive definite.
+pub fn solve(a: &TaskMatrix, b: &TaskVector, lambda: f64) -> Vector6<f64> {
+    let gram = a * a.transpose() + SMatrix::<f64, ROWS, ROWS>::identity() * (lambda * lambda);
     match gram.cholesky() {
         Some(chol) => a.transpose() * chol.solve(b),
         // Only reachable with non-finite inputs, which callers reject earlier.
@@ -30,9 +35,10 @@ mod tests {
             0.3, 0.1, 0.0, -0.2, 0.05, 0.0, //
             0.0, 0.4, 0.2, 0.1, 0.0, 0.1, //
             0.1, 0.0, 0.3, 0.0, 0.2, -0.1, //
-            0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, //
+            0.2, 0.0, 0.0, 0.1, 0.0, 0.3,
         ]);
-        let b = Vector4::new(0.02, -0.01, 0.03, 0.0);
+        let b = TaskVector::from_row_slice(&[0.02, -0.01, 0.03, 0.0, 0.01]);
         let dq = solve(&a, &b, 1e-6);
         assert_relative_eq!(a * dq, b, epsilon = 1e-8);
     }
@@ -42,7 +48,7 @@ mod tests {
         // One row a: dq = a b / (|a|² + λ²), achieved speed a·dq = b |a|²/(|a|²+λ²).
         let mut a = TaskMatrix::zeros();
         a.set_row(0, &nalgebra::RowVector6::new(0.2, 0.0, 0.1, 0.0, 0.0, 0.0));
-        let b = Vector4::new(0.1, 0.0, 0.0, 0.0);
+        let b = TaskVector::from_row_slice(&[0.1, 0.0, 0.0, 0.0, 0.0]);
         let lambda = 0.05;
         let dq = solve(&a, &b, lambda);
         let n2 = 0.2f64 * 0.2 + 0.1 * 0.1;
@@ -62,9 +68,10 @@ mod tests {
             0.3, 0.1, 0.0, -0.2, 0.05, 0.0, //
             0.3, 0.1, 0.0, -0.2, 0.05, 1e-4, // nearly parallel: ill-conditioned
             0.0, 0.0, 0.0, 0.0, 0.0, 0.0, //
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, //
             0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
         ]);
-        let b = Vector4::new(0.05, -0.05, 0.0, 0.0);
+        let b = TaskVector::from_row_slice(&[0.05, -0.05, 0.0, 0.0, 0.0]);
         for lambda in [1e-3, 0.01, 0.05, 0.2] {
             let dq = solve(&a, &b, lambda);
             assert!((a * dq - b).norm() < b.norm());

@@ -9,6 +9,7 @@ pub mod config;
 pub mod controller;
 pub mod dls;
 pub mod error;
+pub mod hands;
 pub mod limits;
 pub mod pads;
 

@@ -3,8 +3,8 @@
 //! forward kinematics, and the control law's directions, caps and limits.
 
 use approx::assert_relative_eq;
-use nalgebra::{Point3, Vector3, Vector4};
-use retarget::dls::{self, TaskMatrix};
+use nalgebra::{Point3, Vector3};
+use retarget::dls::{self, TaskMatrix, TaskVector};
 use retarget::pads::{LinkJacobian, channel_pads};
 use retarget::{Error, Mode, RetargetConfig, Retargeter, SENSOR_COUNT, TickInput};
 use robots::{RobotModel, Side};
@@ -132,8 +132,8 @@ impl<'a> PadTask<'a> {
             .collect();
         Self { model, pads, goals }
     }
-    fn error(&self, q: &[f64]) -> Vector4<f64> {
-        let mut e = Vector4::zeros();
+    fn error(&self, q: &[f64]) -> TaskVector {
+        let mut e = TaskVector::zeros();
         for i in 0..self.pads.len() {
             let (_, p, _) = pad_row(self.model, q, self.pads[i]);
             let (goal, n) = self.goals[i];
@@ -273,7 +273,7 @@ fn run_kinematic(
 }
 
 #[test]
-fn reference_force_without_contact_wraps_towards_the_embrace_centre() {
+fn reference_force_without_contact_wraps_towards_the_embrace_axis() {
     let model = model();
     let mut ctl = Retargeter::new(&model, RetargetConfig::default()).expect("ctl");
     let q0 = model.rest_q();
@@ -281,26 +281,12 @@ fn reference_force_without_contact_wraps_towards_the_embrace_centre() {
     inp.reference_force[0] = 50.0; // left hand
     let out = run_kinematic(&model, &mut ctl, &mut inp, 5);
     assert_eq!(out.mode, [Mode::TrackForce, Mode::FollowMotion]);
-    // Before contact the pads facing the embrace centre (mean of the hands' and the
-    // chest's pad centres) lead: the hand closes in on that centre.
-    let centre = |q: &[f64]| {
-        let (l, _) = channel_centre(&model, q, 0);
-        let (r, _) = channel_centre(&model, q, 4);
-        let poses = model.sensor_poses(q).expect("poses");
-        let chest: Vec<usize> = (0..model.sensors().len())
-            .filter(|&s| model.groups()[model.sensors()[s].group].starts_with("chest"))
-            .collect();
-        let c: Vector3<f64> = chest
-            .iter()
-            .map(|&s| poses[s].translation.vector)
-            .sum::<Vector3<f64>>()
-            / chest.len() as f64;
-        Point3::from((l.coords + r.coords + c) / 3.0)
-    };
-    let c0 = centre(&q0);
+    // Before contact the pads facing the embrace axis lead: the hand closes in on it.
+    let axis = RetargetConfig::default().embrace_axis_m;
+    let to_axis = |p: Point3<f64>| ((p.x - axis[0]).powi(2) + (p.y - axis[1]).powi(2)).sqrt();
     let (p0, _) = channel_centre(&model, &q0, 0);
     let (p1, _) = channel_centre(&model, &inp.q, 0);
-    let closer = (p0 - c0).norm() - (p1 - c0).norm();
+    let closer = to_axis(p0) - to_axis(p1);
     assert!(closer > 0.005, "hand closed in by {closer} m");
     // Right arm untouched.
     let r0 = commanded_of(&model, &q0);
@@ -392,14 +378,15 @@ fn hands_never_close_in_below_the_minimum_distance() {
     let q0 = model.rest_q();
     let mut inp = input(&model, &q0);
     inp.reference_force = [60.0; 8];
-    let hand_distance = |q: &[f64]| {
-        let l = model.channel_sensors(robots::Channel::ALL[0])[0];
-        let r = model.channel_sensors(robots::Channel::ALL[4])[0];
-        let lp = model.link_poses(q).expect("links");
-        let hl = model.sensors()[l].link;
-        let hr = model.sensors()[r].link;
-        (lp[hl].translation.vector - lp[hr].translation.vector).norm()
+    let hand = |c: usize| {
+        let s = model.channel_sensors(robots::Channel::ALL[c])[0];
+        let spec = &model.sensors()[s];
+        retarget::hands::HandShape::of_link(&model, spec.link, spec.pose.translation.vector.into())
     };
+    let (hl, hr) = (hand(0), hand(4));
+    assert!(hl.radius > 0.0 && hr.radius > 0.0, "hands have capsules");
+    let hand_distance =
+        |q: &[f64]| retarget::hands::clearance(&hl, &hr, &model.link_poses(q).expect("poses"));
     let mut d = hand_distance(&q0);
     for _ in 0..40 {
         let out = ctl.tick(&inp).expect("tick");

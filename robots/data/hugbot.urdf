@@ -32,8 +32,8 @@
   </link>
   <joint name="left_joint4" type="revolute"><parent link="left_link3"/><child link="left_link4"/><origin xyz="0.082500000 0.000000000 0.000000000" rpy="1.570796327 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-3.0718" upper="-0.0698" velocity="2.175" effort="87"/></joint>
   <link name="left_link5">
-    <inertial><origin xyz="0.000000000 0.000000000 -0.180000000" rpy="0 0 0"/><mass value="2.28550"/><inertia ixx="0.029559" ixy="0" ixz="0" iyy="0.029559" iyz="0" izz="0.004114"/></inertial>
-    <collision><origin xyz="0.000000000 0.000000000 -0.180000000" rpy="0 0 0"/><geometry><capsule radius="0.1000" length="0.2600"/></geometry></collision>
+    <inertial><origin xyz="0.000000000 0.000000000 -0.205000000" rpy="0 0 0"/><mass value="2.28550"/><inertia ixx="0.022798" ixy="0" ixz="0" iyy="0.022798" iyz="0" izz="0.004114"/></inertial>
+    <collision><origin xyz="0.000000000 0.000000000 -0.205000000" rpy="0 0 0"/><geometry><capsule radius="0.1000" length="0.2100"/></geometry></collision>
   </link>
   <joint name="left_joint5" type="revolute"><parent link="left_link4"/><child link="left_link5"/><origin xyz="-0.082500000 0.384000000 0.000000000" rpy="-1.570796327 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-2.8973" upper="2.8973" velocity="2.61" effort="12"/></joint>
   <link name="left_link6">
@@ -42,8 +42,8 @@
   </link>
   <joint name="left_joint6" type="revolute"><parent link="left_link5"/><child link="left_link6"/><origin xyz="0.000000000 0.000000000 0.000000000" rpy="1.570796327 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-0.0175" upper="3.7525" velocity="2.61" effort="12"/></joint>
   <link name="left_link7">
-    <inertial><origin xyz="0.000000000 0.000000000 0.170000000" rpy="0 0 0"/><mass value="0.35973"/><inertia ixx="0.001871" ixy="0" ixz="0" iyy="0.001871" iyz="0" izz="0.000288"/></inertial>
-    <collision><origin xyz="0.000000000 0.000000000 0.170000000" rpy="0 0 0"/><geometry><capsule radius="0.0800" length="0.1600"/></geometry></collision>
+    <inertial><origin xyz="0.000000000 0.000000000 0.175000000" rpy="0 0 0"/><mass value="0.35973"/><inertia ixx="0.001730" ixy="0" ixz="0" iyy="0.001730" iyz="0" izz="0.000288"/></inertial>
+    <collision><origin xyz="0.000000000 0.000000000 0.175000000" rpy="0 0 0"/><geometry><capsule radius="0.0800" length="0.1500"/></geometry></collision>
   </link>
   <joint name="left_joint7" type="revolute"><parent link="left_link6"/><child link="left_link7"/><origin xyz="0.088000000 0.000000000 0.000000000" rpy="1.570796327 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-2.8973" upper="2.8973" velocity="2.61" effort="12"/></joint>
   <joint name="right_joint_base" type="fixed"><parent link="torso"/><child link="right_link0"/><origin xyz="0.050000000 -0.220000000 1.250000000" rpy="1.570796327 1.570796327 0.000000000"/></joint>
@@ -72,8 +72,8 @@
   </link>
   <joint name="right_joint4" type="revolute"><parent link="right_link3"/><child link="right_link4"/><origin xyz="0.082500000 0.000000000 0.000000000" rpy="1.570796327 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-3.0718" upper="-0.0698" velocity="2.175" effort="87"/></joint>
   <link name="right_link5">
-    <inertial><origin xyz="0.000000000 0.000000000 -0.180000000" rpy="0 0 0"/><mass value="2.28550"/><inertia ixx="0.029559" ixy="0" ixz="0" iyy="0.029559" iyz="0" izz="0.004114"/></inertial>
-    <collision><origin xyz="0.000000000 0.000000000 -0.180000000" rpy="0 0 0"/><geometry><capsule radius="0.1000" length="0.2600"/></geometry></collision>
+    <inertial><origin xyz="0.000000000 0.000000000 -0.205000000" rpy="0 0 0"/><mass value="2.28550"/><inertia ixx="0.022798" ixy="0" ixz="0" iyy="0.022798" iyz="0" izz="0.004114"/></inertial>
+    <collision><origin xyz="0.000000000 0.000000000 -0.205000000" rpy="0 0 0"/><geometry><capsule radius="0.1000" length="0.2100"/></geometry></collision>
   </link>
   <joint name="right_joint5" type="revolute"><parent link="right_link4"/><child link="right_link5"/><origin xyz="-0.082500000 0.384000000 0.000000000" rpy="-1.570796327 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-2.8973" upper="2.8973" velocity="2.61" effort="12"/></joint>
   <link name="right_link6">
@@ -82,8 +82,8 @@
   </link>
   <joint name="right_joint6" type="revolute"><parent link="right_link5"/><child link="right_link6"/><origin xyz="0.000000000 0.000000000 0.000000000" rpy="1.570796327 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-0.0175" upper="3.7525" velocity="2.61" effort="12"/></joint>
   <link name="right_link7">
-    <inertial><origin xyz="0.000000000 0.000000000 0.170000000" rpy="0 0 0"/><mass value="0.35973"/><inertia ixx="0.001871" ixy="0" ixz="0" iyy="0.001871" iyz="0" izz="0.000288"/></inertial>
-    <collision><origin xyz="0.000000000 0.000000000 0.170000000" rpy="0 0 0"/><geometry><capsule radius="0.0800" length="0.1600"/></geometry></collision>
+    <inertial><origin xyz="0.000000000 0.000000000 0.175000000" rpy="0 0 0"/><mass value="0.35973"/><inertia ixx="0.001730" ixy="0" ixz="0" iyy="0.001730" iyz="0" izz="0.000288"/></inertial>
+    <collision><origin xyz="0.000000000 0.000000000 0.175000000" rpy="0 0 0"/><geometry><capsule radius="0.0800" length="0.1500"/></geometry></collision>
   </link>
   <joint name="right_joint7" type="revolute"><parent link="right_link6"/><child link="right_link7"/><origin xyz="0.088000000 0.000000000 0.000000000" rpy="1.570796327 0.000000000 0.000000000"/><axis xyz="0 0 1"/><limit lower="-2.8973" upper="2.8973" velocity="2.61" effort="12"/></joint>
 </robot>

@@ -133,17 +133,18 @@ fn caps() -> [Cap; 8] {
         // Upper arm tube (link3 origin is at elbow level, the shoulder at z = −0.316).
         c([0.0, 0.0, -0.15], 0.06, 0.20),
         c([0.0, 0.0, 0.0], 0.04, 0.0),
-        // Forearm tube (link5 origin is at the wrist, the elbow at z = −0.384).
-        c([0.0, 0.0, -0.18], 0.06, 0.26),
+        // Forearm tube (link5 origin is at the wrist, the elbow at z = −0.384); its distal
+        // cap ends at the wrist so the distal pads reach the wrist.
+        c([0.0, 0.0, -0.205], 0.06, 0.21),
         c([0.0, 0.0, 0.0], 0.03, 0.0),
         // Padded hand (mitten) beyond the wrist housing, past the flange (0.107).
-        c([0.0, 0.0, 0.17], 0.04, 0.16),
+        c([0.0, 0.0, 0.175], 0.04, 0.15),
     ]
 }
 
 /// Pad stretches along link z (m): hand on link7, forearm halves on link5, upper arm on link3.
-const HAND_PADS: (f64, f64) = (0.09, 0.25);
-const FOREARM_PADS: (f64, f64, f64) = (-0.30, -0.175, -0.05);
+const HAND_PADS: (f64, f64) = (0.07, 0.25);
+const FOREARM_PADS: (f64, f64, f64) = (-0.30, -0.15, 0.0);
 const UPPER_ARM_PADS: (f64, f64) = (-0.21, -0.08);
 
 fn rpy(r: &Rotation3<f64>) -> [f64; 3] {

@@ -28,6 +28,8 @@
 //! Style and noise are drawn from the operator's seed: the same seed gives the same
 //! operator and the same noise.
 
+use std::collections::VecDeque;
+
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use robots::{Channel, REST_LEFT, RobotModel, SENSOR_COUNT, mirror_arm_q};
@@ -37,6 +39,11 @@ use crate::episode::{Command, Controller, FrameObs};
 use crate::error::{Error, Result};
 use crate::partner::spec::check_range;
 use crate::partner::stats::{rng_stream, std_normal};
+
+/// A partner counts as approaching when it came this much closer (m) …
+pub const APPROACH_M: f64 = 0.05;
+/// … within this time (s).
+pub const APPROACH_WINDOW_S: f64 = 0.5;
 
 /// RNG stream id of the operator's style and noise.
 pub const STREAM_OPERATOR: u64 = 0x4f50_4552; // "OPER"
@@ -280,7 +287,7 @@ pub struct ScriptedOperator {
     peak_pressure: f64,
     back_touched: bool,
     contact_distance_m: f64,
-    last_distance_m: Option<f64>,
+    recent: VecDeque<f64>,
     still_frames: u32,
     force: [f64; 8],
     noise: [f64; 8],
@@ -325,7 +332,7 @@ impl ScriptedOperator {
             peak_pressure: 0.0,
             back_touched: false,
             contact_distance_m: f64::INFINITY,
-            last_distance_m: None,
+            recent: VecDeque::new(),
             still_frames: 0,
             force: [0.0; 8],
             noise: [0.0; 8],
@@ -391,13 +398,19 @@ impl ScriptedOperator {
         let a = if cfg.force_time_constant_s > 0.0 { 1.0 - (-dt / cfg.force_time_constant_s).exp() } else { 1.0 };
         self.pressure += a * (cue_pressure - self.pressure);
         let distance = obs.partner_distance_m;
-        let approaching = match (distance, self.last_distance_m) {
-            (Some(d), Some(l)) => d < l - 1e-4,
+        // Approaching: closer by more than APPROACH_M over the last APPROACH_WINDOW_S
+        // (standing partners sway by millimetres).
+        if let Some(d) = distance {
+            self.recent.push_back(d);
+            let window = (APPROACH_WINDOW_S / dt).round().max(1.0) as usize;
+            while self.recent.len() > window + 1 {
+                self.recent.pop_front();
+            }
+        }
+        let approaching = match (self.recent.front(), distance) {
+            (Some(&old), Some(d)) => old - d > APPROACH_M,
             _ => false,
         };
-        if distance.is_some() {
-            self.last_distance_m = distance;
-        }
         // Stopped close in front: the partner has arrived (counted in frames).
         let near = distance.is_some_and(|d| d < cfg.close_distance_m);
         self.still_frames = if near && !approaching { self.still_frames + 1 } else { 0 };

@@ -27,7 +27,9 @@
 //! frames = [json.loads(l) for l in lines[1:-1]]`.
 //!
 //! Producers build a [`Header`] once ([`Header::new`]), then feed a [`Recorder`] one
-//! [`Frame`] per sample ([`Frame::from_state`]) and write the [`Recording`].
+//! [`Frame`] per sample ([`Frame::from_state`]) and write the [`Recording`]; an
+//! episode run with `EpisodeConfig::record_frames` converts in one call
+//! ([`Recording::from_episode`]).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -784,6 +786,86 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         let _ = std::fs::remove_file(&tmp);
     }
     res
+}
+
+fn episode_pose(p: &crate::episode::PoseRecord) -> PoseF32 {
+    let (t, q) = (p.position_m, p.quaternion_wxyz);
+    [t[0], t[1], t[2], q[1], q[2], q[3], q[0]].map(|v| v as f32)
+}
+
+fn episode_shape(s: &crate::episode::ShapeRecord) -> BodyShape {
+    use crate::episode::ShapeRecord;
+    let v = |a: &[f64; 3]| a.map(|x| x as f32);
+    let origin = IDENTITY_POSE;
+    match s {
+        ShapeRecord::Capsule { a, b, radius } => BodyShape::Capsule {
+            origin,
+            a: v(a),
+            b: v(b),
+            radius: *radius as f32,
+        },
+        ShapeRecord::RoundBox {
+            half_extents,
+            corner_radius,
+        } => BodyShape::RoundBox {
+            origin,
+            half_extents: v(half_extents),
+            corner_radius: *corner_radius as f32,
+        },
+        ShapeRecord::Ball { radius } => BodyShape::Ball {
+            origin,
+            radius: *radius as f32,
+        },
+    }
+}
+
+impl Recording {
+    /// A recording of an episode run with `EpisodeConfig::record_frames`: robot
+    /// geometry from `model`, camera and sensor gain from `cfg`, partner shapes from
+    /// the first record. Joint commands are the retargeter's targets, force commands
+    /// the controller's reference forces; `phase_estimate` is left empty for the
+    /// caller to fill (a learned controller knows it, the episode runner does not).
+    pub fn from_episode(
+        model: &RobotModel,
+        cfg: &crate::episode::EpisodeConfig,
+        records: &[crate::episode::FrameRecord],
+        description: impl Into<String>,
+    ) -> Result<Recording> {
+        let mut header = Header::new(
+            model,
+            &[],
+            &cfg.camera,
+            cfg.sensor.gain_n_per_count,
+            description,
+        );
+        if let Some(first) = records.first() {
+            header.partner.segments = first
+                .segments
+                .iter()
+                .map(|s| SegmentGeometry {
+                    name: s.kind.clone(),
+                    shape: episode_shape(&s.shape),
+                })
+                .collect();
+        }
+        let mut rec = Recorder::new(header)?;
+        let f = |v: &[f64]| v.iter().map(|x| *x as f32).collect::<Vec<f32>>();
+        for r in records {
+            rec.push(Frame {
+                t_s: r.t_s as f32,
+                joint_positions_rad: f(&r.q),
+                links: r.links.iter().map(episode_pose).collect(),
+                segments: r.segments.iter().map(|s| episode_pose(&s.pose)).collect(),
+                sensors_raw: r.sensors.clone(),
+                keypoints: r.keypoints_px.iter().map(|k| k.map(|x| x as f32)).collect(),
+                phase_estimate: None,
+                partner_phase: Some(r.partner_phase),
+                joint_commands_rad: f(&r.targets),
+                force_commands_raw: f(&r.reference_force),
+            })?;
+        }
+        Ok(rec.finish())
+    }
 }
 
 /// Collects frames of one episode: `new(header)`, `push(frame)` per sample, `finish()`.

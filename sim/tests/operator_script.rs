@@ -62,7 +62,8 @@ fn cues_are_answered_after_the_reaction_delay() {
     let mut op = ScriptedOperator::new(&model, &cfg, 5).expect("operator");
     let trace = script(&model, &mut op, 10.0, 60);
     let ev = *op.events();
-    // The partner is approaching below 1.9 m from the first frame with d < 1.9 (t > 0.2 s).
+    // At 0.5 m/s the partner has come 5 cm closer (APPROACH_M) after 0.1 s, and is
+    // below 1.9 m from t = 0.2 s: the raise follows one reaction delay later.
     let raise = ev.raise_s.expect("raises");
     assert!((raise - (0.2 + cfg.reaction_delay_s)).abs() <= 2.0 * SAMPLE_DT, "raise at {raise}");
     // The partner stops at 0.3 m at t = 3.4 s (inside close_distance_m): after 0.2 s

@@ -1,30 +1,134 @@
-//! `hugbench online --data DIR --out OUT [--partners FILE] [--population N]`.
+//! `hugbench online --data DIR --out OUT [--partners FILE] [--variant NAME]
+//! [--lookahead X] [--population N] [--model FILE] [--save-model FILE]`: the closed-loop
+//! online protocol (paper §IV-C) with objective success criteria. Config file section
+//! `[online]` ([`crate::online::OnlineConfig`]).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use crate::cli::Common;
+use crate::online::{self, OnlineConfig, OnlineRun};
 
 /// Arguments of `hugbench online`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Dataset directory to train on
+    /// Dataset directory to train on (from `hugbench generate`)
     #[arg(long, value_name = "DIR")]
     pub data: PathBuf,
     /// Output directory (online.json, online.md, plots)
     #[arg(long, value_name = "OUT")]
     pub out: PathBuf,
-    /// Partner specs (TOML) to test against
+    /// Partner list: a `partners.toml` of `hugbench generate` (seen flags) or a
+    /// `[[partner]]` list [default: DIR/partners.toml]
     #[arg(long, value_name = "FILE")]
     pub partners: Option<PathBuf>,
-    /// Also test against N freshly sampled partners
+    /// Also test against N novel partners sampled across the anthropometric range
     #[arg(long, value_name = "N",
           value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100_000))]
     pub population: Option<usize>,
+    /// Model variant: all, mifs, group, group_ols [default: group_ols, the paper's]
+    #[arg(long, value_name = "NAME")]
+    pub variant: Option<String>,
+    /// Phase look-ahead of the references (0–1) [default: 0.05]
+    #[arg(long, value_name = "X")]
+    pub lookahead: Option<f64>,
+    /// Use this saved model (`bip::Model::save` JSON) instead of training
+    #[arg(long, value_name = "FILE")]
+    pub model: Option<PathBuf>,
+    /// Save the trained model here
+    #[arg(long, value_name = "FILE", conflicts_with = "model")]
+    pub save_model: Option<PathBuf>,
+    /// Also write one CSV of per-frame signals per trial into OUT/traces/
+    #[arg(long)]
+    pub traces: bool,
+}
+
+/// The `[online]` config section with the command-line overrides applied.
+pub fn config(args: &Args, common: &Common) -> anyhow::Result<OnlineConfig> {
+    let mut cfg: OnlineConfig = common.config_section("online")?;
+    if let Some(v) = &args.variant {
+        cfg.variant = v.clone();
+    }
+    if let Some(l) = args.lookahead {
+        cfg.lookahead = l;
+    }
+    cfg.validate()?;
+    Ok(cfg)
+}
+
+/// Loads the dataset and partners, runs the protocol in the `--jobs` pool and writes
+/// the outputs into `out`.
+#[allow(clippy::too_many_arguments)]
+pub fn online(
+    data_dir: &Path,
+    out: &Path,
+    partners: Option<&Path>,
+    population: usize,
+    model: Option<&Path>,
+    save_model: Option<&Path>,
+    cfg: &OnlineConfig,
+    common: &Common,
+) -> anyhow::Result<OnlineRun> {
+    let ds = crate::dataset::load_dataset(data_dir)?;
+    let variant = online::parse_variant(&cfg.variant)?;
+    let trained = match model {
+        Some(p) => Some(online::train::load(p, &ds, variant)?),
+        None => None,
+    };
+    let trained_on: Vec<String> = match &trained {
+        Some(t) => t.participants.clone(),
+        None => {
+            let mut v: Vec<String> = ds.kept().map(|d| d.participant.clone()).collect();
+            v.sort();
+            v.dedup();
+            v
+        }
+    };
+    let list = online::protocol_partners(data_dir, partners, &trained_on, cfg.novel_partners)?;
+    let pool = common.pool()?;
+    let bar = common.progress("online trials");
+    let run = online::run_online(&ds, trained, list, population, cfg, common.seed(), &pool, &bar)?;
+    if let Some(p) = save_model {
+        run.trained
+            .model
+            .save(p).map_err(|e| crate::Error::invalid(p, "model", e.to_string()))?;
+    }
+    online::write_outputs(&run, out)?;
+    Ok(run)
 }
 
 /// Runs the command.
-pub fn run(_args: &Args, _common: &Common) -> anyhow::Result<()> {
-    Err(super::not_built(
-        "the closed-loop online protocol is not implemented in this build",
-    ))
+pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
+    let cfg = config(args, common)?;
+    let run = online(
+        &args.data,
+        &args.out,
+        args.partners.as_deref(),
+        args.population.unwrap_or(0),
+        args.model.as_deref(),
+        args.save_model.as_deref(),
+        &cfg,
+        common,
+    )?;
+    if args.traces {
+        online::write_traces(&run, &args.out)?;
+    }
+    let s = &run.result.success_rate;
+    let rate = |r: &online::Rate| format!("{}/{}", r.successes, r.trials);
+    let mut line = format!(
+        "online: {} success overall {} (seen {}, novel {}; paper 54/66, 19/22, 35/44)",
+        run.result.model.variant,
+        rate(&s.overall),
+        rate(&s.seen),
+        rate(&s.novel)
+    );
+    if let Some(p) = &run.result.population {
+        line.push_str(&format!("; population {}", rate(&p.rate)));
+    }
+    line.push_str(&format!(
+        "; {:.1} s; wrote {}",
+        run.result.timings.wall_s,
+        args.out.join(online::ONLINE_JSON).display()
+    ));
+    common.say(&line);
+    Ok(())
 }

@@ -31,11 +31,15 @@ pub struct SampleArgs {
     pub out: PathBuf,
 }
 
-/// Runs the command.
-pub fn run(args: &Args, _common: &Common) -> anyhow::Result<()> {
+/// Runs the command: `--n` partners from the default population with `--seed`,
+/// written atomically as `[[partner]]` tables (`sim::partner::read_partners` reads them).
+pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
     match &args.command {
-        PartnersCommand::Sample(_) => Err(super::not_built(
-            "partner sampling is not wired to the sim crate in this build",
-        )),
+        PartnersCommand::Sample(a) => {
+            let specs = sim::partner::sample_population(a.n, common.seed())?;
+            sim::partner::write_partners(&a.out, &specs)?;
+            common.say(&format!("partners: {} specs -> {}", specs.len(), a.out.display()));
+            Ok(())
+        }
     }
 }

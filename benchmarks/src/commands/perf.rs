@@ -5,9 +5,9 @@
 //!   the largest variant (All); every variant is listed under `filter_step`.
 //! - `train_ms`: median wall time of fitting that model on the 108 demos; every variant
 //!   under `train`.
-//! - `sim_realtime_factor`, `generate_demos_per_s`: one simulated episode (scripted
-//!   operator, partner, sensors, camera, retargeting) when the episode API exists in this
-//!   build; otherwise `null` with the reason under `not_measured`.
+//! - `sim_realtime_factor`, `generate_demos_per_s`: simulated episodes (scripted
+//!   operator, partner, sensors, camera, retargeting; see [`measure_sim`]); `null` with
+//!   the reason under `not_measured` if an episode fails.
 //!
 //! The BIP figures use the synthetic fixture's series: the cost depends on the sizes
 //! (members, state, observed DoFs), not on the values. Build profile is recorded: only
@@ -195,9 +195,51 @@ pub fn measure_bip(
 }
 
 /// The simulation figures: (realtime factor, demos/s, details) or the reason they are
-/// not measured.
-pub fn measure_sim(_common: &Common) -> std::result::Result<(f64, f64, serde_json::Value), String> {
-    Err("the episode simulation API (sim::episode) is not part of this build yet".into())
+/// not measured. One standard short hug (median partner, scripted operator, default
+/// episode config) on one thread gives the realtime factor; `--jobs` such episodes with
+/// different seeds in parallel give the demo rate (simulation only, excluding the
+/// dataset's file writing).
+pub fn measure_sim(common: &Common) -> std::result::Result<(f64, f64, serde_json::Value), String> {
+    use rayon::prelude::*;
+    use sim::episode::{EpisodeConfig, run_episode};
+    use sim::partner::{Behaviour, PartnerSpec};
+    let model = robots::RobotModel::builtin().map_err(|e| e.to_string())?;
+    let spec = PartnerSpec::default();
+    let cfg = EpisodeConfig::default();
+    let seed = common.seed();
+    let t = Instant::now();
+    let one = run_episode(&model, &spec, Behaviour::StandardHugShort, &cfg, seed).map_err(|e| e.to_string())?;
+    let wall = t.elapsed().as_secs_f64();
+    let rtf = one.summary.duration_s / wall;
+    let pool = common.pool().map_err(|e| e.to_string())?;
+    let jobs = pool.current_num_threads();
+    let t = Instant::now();
+    let outs: Vec<std::result::Result<f64, String>> = pool.install(|| {
+        (0..jobs)
+            .into_par_iter()
+            .map(|k| {
+                run_episode(&model, &spec, Behaviour::StandardHugShort, &cfg, seed + 1 + k as u64)
+                    .map(|o| o.summary.duration_s)
+                    .map_err(|e| e.to_string())
+            })
+            .collect()
+    });
+    let par_wall = t.elapsed().as_secs_f64();
+    let simulated: Vec<f64> = outs.into_iter().collect::<std::result::Result<_, _>>()?;
+    let details = serde_json::json!({
+        "behaviour": Behaviour::StandardHugShort.as_str(),
+        "partner": spec.name,
+        "physics_hz": 1.0 / cfg.sim.dt_s,
+        "episode_simulated_s": one.summary.duration_s,
+        "episode_wall_s": wall,
+        "physics_steps": one.physics_steps,
+        "parallel_episodes": jobs,
+        "parallel_simulated_s": simulated,
+        "parallel_wall_s": par_wall,
+        "note": "generate_demos_per_s counts simulated episodes per wall second on --jobs threads; \
+                 dataset file writing is not included",
+    });
+    Ok((rtf, jobs as f64 / par_wall, details))
 }
 
 /// Runs the command.

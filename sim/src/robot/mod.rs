@@ -268,6 +268,16 @@ impl RobotWorld {
             })
     }
 
+    /// Normal force (N) on each link's foam colliders (not pads) after the last step,
+    /// one entry per model link: where [`RobotWorld::foam_force_n`] lands.
+    pub fn foam_force_by_link_n(&self) -> Vec<f64> {
+        let mut out = vec![0.0; self.model.links().len()];
+        for (h, l) in &self.built.foam {
+            out[*l] += self.pair_forces(*h).map(|(_, f)| f).sum::<f64>();
+        }
+        out
+    }
+
     /// Pads in contact (penetrating) with a collider that the solver cannot push against
     /// them because neither body is dynamic — e.g. a kinematic or fixed body on a torso
     /// pad. Such contacts read 0 N; make pressing bodies dynamic. (sensor, other collider)

@@ -1,0 +1,211 @@
+//! Running the protocol: each demo simulated (in parallel, order-independent seeds),
+//! judged, and written as soon as it is done; demos of an interrupted run in the same
+//! directory are reused when their metadata matches.
+
+use std::path::Path;
+use std::time::Instant;
+
+use nalgebra::DMatrix;
+use rayon::prelude::*;
+use robots::{Channel, RobotModel, Side};
+use serde::Serialize;
+use serde_json::{Value, json};
+use sim::episode::{EpisodeOutput, run_episode};
+
+use super::criterion::KeepCriterion;
+use super::protocol::{DemoPlan, Protocol};
+use crate::dataset::{self, DemoRecord, DofNames, Manifest};
+use crate::error::{Error, Result};
+use crate::progress::Progress;
+
+/// Version tag of the generator, stored in every demo's metadata; a resumed run only
+/// reuses demos with the same tag.
+pub const GENERATOR_VERSION: &str = "hugbench-generate-1";
+/// File listing the participants, next to the manifest.
+pub const PARTICIPANTS_FILE: &str = "partners.toml";
+
+/// What a generation run did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GenerateReport {
+    pub demos: usize,
+    pub kept: usize,
+    pub dropped: usize,
+    /// Demos taken over from an earlier, interrupted run.
+    pub reused: usize,
+    /// Mean length of all demos (s).
+    pub mean_length_s: f64,
+    /// Simulated seconds generated in this run (reused demos excluded).
+    pub simulated_s: f64,
+    /// Wall time of this run (s).
+    pub wall_s: f64,
+    /// Fraction of kept demos in which each sensor read contact at least once.
+    pub sensor_contact_fraction: Vec<(String, f64)>,
+}
+
+/// FNV-1a 64 of a string, hex: a stable fingerprint for metadata comparison.
+pub fn fingerprint(text: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// The dataset's column names for `model`.
+pub fn dof_names(model: &RobotModel) -> DofNames {
+    let joints = Side::ALL
+        .iter()
+        .flat_map(|s| (1..=6).map(move |k| format!("{}_joint{k}", s.name())))
+        .collect();
+    DofNames {
+        pose: dataset::pose_dof_names(),
+        sensors: model.sensors().iter().map(|s| s.name.clone()).collect(),
+        joints,
+        operator: Channel::ALL.iter().map(|c| c.name()).collect(),
+    }
+}
+
+fn config_fingerprint(p: &Protocol) -> Result<String> {
+    let text = serde_json::to_string(&p.episode).map_err(|e| Error::arg("episode", e.to_string()))?;
+    Ok(fingerprint(&format!("{GENERATOR_VERSION}|{text}")))
+}
+
+fn spec_fingerprint(spec: &sim::partner::PartnerSpec) -> Result<String> {
+    let text = serde_json::to_string(spec).map_err(|e| Error::arg("partner", e.to_string()))?;
+    Ok(fingerprint(&text))
+}
+
+fn matrix<const N: usize, T: Copy + nalgebra::Scalar>(rows: &[[T; N]]) -> DMatrix<T> {
+    DMatrix::from_fn(rows.len(), N, |r, c| rows[r][c])
+}
+
+/// The record of a simulated demo.
+pub fn demo_record(p: &Protocol, plan: &DemoPlan, out: &EpisodeOutput, criterion: &KeepCriterion) -> Result<DemoRecord> {
+    let part = &p.participants[plan.participant];
+    let (kept, reason) = criterion.judge(&out.summary);
+    let meta = json!({
+        "generator": GENERATOR_VERSION,
+        "seed": plan.seed,
+        "config_fingerprint": config_fingerprint(p)?,
+        "partner_fingerprint": spec_fingerprint(&part.spec)?,
+        "partner": serde_json::to_value(&part.spec).map_err(|e| Error::arg("partner", e.to_string()))?,
+        "seen": part.seen,
+        "events": serde_json::to_value(out.events).map_err(|e| Error::arg("events", e.to_string()))?,
+        "summary": serde_json::to_value(&out.summary).map_err(|e| Error::arg("summary", e.to_string()))?,
+    });
+    Ok(DemoRecord {
+        id: plan.id.clone(),
+        participant: part.spec.name.clone(),
+        behaviour: plan.behaviour.as_str().to_string(),
+        kept,
+        reason,
+        pose: matrix(&out.pose),
+        pose_conf: matrix(&out.pose_conf),
+        sensors: matrix(&out.sensors),
+        joints: matrix(&out.joints),
+        operator: matrix(&out.operator),
+        meta,
+    })
+}
+
+/// Whether a demo found on disk is exactly what this run would generate.
+fn reusable(p: &Protocol, plan: &DemoPlan, rec: &DemoRecord) -> Result<bool> {
+    let part = &p.participants[plan.participant];
+    let m = &rec.meta;
+    Ok(rec.participant == part.spec.name
+        && rec.behaviour == plan.behaviour.as_str()
+        && m.get("seed").and_then(Value::as_u64) == Some(plan.seed)
+        && m.get("generator").and_then(Value::as_str) == Some(GENERATOR_VERSION)
+        && m.get("config_fingerprint").and_then(Value::as_str) == Some(config_fingerprint(p)?.as_str())
+        && m.get("partner_fingerprint").and_then(Value::as_str) == Some(spec_fingerprint(&part.spec)?.as_str()))
+}
+
+/// Simulates (or reuses) one demo and writes it.
+fn one_demo(dir: &Path, model: &RobotModel, p: &Protocol, plan: &DemoPlan, criterion: &KeepCriterion) -> Result<(DemoRecord, bool, f64)> {
+    if let Ok(rec) = dataset::load_demo(dir, &plan.id)
+        && reusable(p, plan, &rec)?
+    {
+        return Ok((rec, true, 0.0));
+    }
+    let part = &p.participants[plan.participant];
+    let out = run_episode(model, &part.spec, plan.behaviour, &p.episode, plan.seed)
+        .map_err(|e| Error::arg(format!("demo {} ({})", plan.id, part.spec.name), e.to_string()))?;
+    let rec = demo_record(p, plan, &out, criterion)?;
+    dataset::write_demo(dir, &rec)?;
+    Ok((rec, false, out.summary.duration_s))
+}
+
+/// Generates the protocol's dataset into `dir` inside `pool`. The manifest is removed
+/// first and written last; `partners.toml` lists every participant.
+pub fn generate(
+    dir: &Path,
+    model: &RobotModel,
+    p: &Protocol,
+    criterion: &KeepCriterion,
+    pool: &rayon::ThreadPool,
+    progress: &dyn Progress,
+) -> Result<GenerateReport> {
+    let t0 = Instant::now();
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "create", e))?;
+    dataset::mark_incomplete(dir)?;
+    crate::io::write_toml(&dir.join(PARTICIPANTS_FILE), &p.participants_file())?;
+    let plans = p.demos();
+    progress.started(plans.len() as u64);
+    let results: Vec<Result<(DemoRecord, bool, f64)>> = pool.install(|| {
+        plans
+            .par_iter()
+            .map(|plan| {
+                let r = one_demo(dir, model, p, plan, criterion);
+                progress.advanced(1, &plan.id);
+                r
+            })
+            .collect()
+    });
+    progress.finished();
+    let mut demos = Vec::with_capacity(results.len());
+    let (mut reused, mut simulated) = (0, 0.0);
+    for r in results {
+        let (rec, was_reused, sim_s) = r?;
+        reused += was_reused as usize;
+        simulated += sim_s;
+        demos.push(rec);
+    }
+    let manifest = Manifest {
+        version: dataset::FORMAT_VERSION,
+        seed: p.seed,
+        preset: p.preset.clone(),
+        dofs: dof_names(model),
+        demos: demos.iter().map(DemoRecord::entry).collect(),
+    };
+    dataset::write_manifest(dir, &manifest)?;
+    Ok(report(model, &demos, reused, simulated, t0.elapsed().as_secs_f64()))
+}
+
+fn report(model: &RobotModel, demos: &[DemoRecord], reused: usize, simulated_s: f64, wall_s: f64) -> GenerateReport {
+    let kept: Vec<&DemoRecord> = demos.iter().filter(|d| d.kept).collect();
+    let n = kept.len().max(1) as f64;
+    let sensor_contact_fraction = model
+        .sensors()
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let touched = kept
+                .iter()
+                .filter(|d| d.sensors.column(i).iter().any(|&v| v >= sim::episode::CONTACT_RAW))
+                .count();
+            (s.name.clone(), touched as f64 / n)
+        })
+        .collect();
+    let frames: usize = demos.iter().map(|d| d.frames()).sum();
+    GenerateReport {
+        demos: demos.len(),
+        kept: kept.len(),
+        dropped: demos.len() - kept.len(),
+        reused,
+        mean_length_s: frames as f64 / demos.len().max(1) as f64 / sim::conventions::SAMPLE_HZ as f64,
+        simulated_s,
+        wall_s,
+        sensor_contact_fraction,
+    }
+}

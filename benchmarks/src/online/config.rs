@@ -1,0 +1,209 @@
+//! Configuration of the online (closed-loop) protocol and of its success criteria.
+//! TOML section `[online]` of `--config` (`[online.criteria]`, `[online.bip]`,
+//! `[online.episode]` mirror the structs below, `bip::BipConfig` and
+//! `sim::episode::EpisodeConfig`).
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// Thresholds of the objective success criteria (see `criteria` and `online.md`).
+/// Forces are raw sensor counts (0–255; 0.3 N per count with the default sensor model),
+/// times in s, angles in rad, distances in m.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CriteriaConfig {
+    /// An arm "is raised" once its joints 1–6 have covered this fraction of the way from
+    /// the rest posture to the open embrace (Euclidean joint distance).
+    pub raised_fraction: f64,
+    /// Largest accepted delay from the partner's arm raise to the robot's (s).
+    pub max_raise_delay_s: f64,
+    /// The robot may raise its arms at most this long before the partner starts to move
+    /// (s): it must wait for the partner to start.
+    pub early_raise_tolerance_s: f64,
+    /// Least time with contact on both arms at once (s).
+    pub min_both_arms_contact_s: f64,
+    /// Comfort band of the realised arm force: the median, over the partner's hold, of
+    /// each arm's largest channel reading must lie in [lo, hi] (raw).
+    pub comfort_band_raw: [f64; 2],
+    /// No sensor may ever read more than this (raw; 200 = 60 N on one pad).
+    pub safety_cap_raw: f64,
+    /// Released: every arm channel reads below this and the robot asks no force above it
+    /// (raw).
+    pub release_force_raw: f64,
+    /// Released: the hands have moved at least this far apart from their closest
+    /// approach during the embrace (m) — the arms are opening.
+    pub release_opening_m: f64,
+    /// Largest accepted delay from the partner's release cue to the robot's release (s).
+    pub max_release_delay_s: f64,
+    /// The robot's embrace (both arms in contact → release) may differ from the
+    /// partner's (contact → release cue) by at most max(this, `duration_fraction` ×
+    /// the partner's) (s).
+    pub duration_tolerance_s: f64,
+    /// See `duration_tolerance_s`.
+    pub duration_fraction: f64,
+    /// "At rest": no commanded joint farther than this from the rest posture (rad).
+    pub rest_tolerance_rad: f64,
+    /// "No force demand": the reference force of every channel stays at or below this
+    /// (raw).
+    pub no_demand_raw: f64,
+    /// Hugging the air: each arm's closure (0 = open embrace, 1 = tight embrace, along
+    /// the open → tight posture line) stays at or below this.
+    pub max_air_closure: f64,
+    /// No contact: "squeezing" means an arm channel reading at or above this (raw).
+    pub squeeze_raw: f64,
+    /// No contact: the robot must be back near rest (raise progress below
+    /// `raised_fraction`) within this time after the partner finished (s).
+    pub max_hold_after_done_s: f64,
+}
+
+impl Default for CriteriaConfig {
+    fn default() -> Self {
+        CriteriaConfig {
+            raised_fraction: 0.5,
+            max_raise_delay_s: 3.0,
+            early_raise_tolerance_s: 0.25,
+            min_both_arms_contact_s: 0.5,
+            comfort_band_raw: [6.0, 140.0],
+            safety_cap_raw: 200.0,
+            release_force_raw: 6.0,
+            release_opening_m: 0.10,
+            max_release_delay_s: 2.5,
+            duration_tolerance_s: 1.5,
+            duration_fraction: 0.3,
+            rest_tolerance_rad: 0.2,
+            no_demand_raw: 10.0,
+            max_air_closure: 0.5,
+            squeeze_raw: 20.0,
+            max_hold_after_done_s: 4.0,
+        }
+    }
+}
+
+fn bad(field: &str, reason: String) -> Error {
+    Error::arg(format!("online.{field}"), reason)
+}
+
+fn check(field: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(bad(field, format!("must be in [{lo}, {hi}], got {v}")))
+    }
+}
+
+impl CriteriaConfig {
+    /// Checks every field; the error names the first offending one.
+    pub fn validate(&self) -> Result<()> {
+        check("criteria.raised_fraction", self.raised_fraction, 0.01, 1.0)?;
+        check("criteria.max_raise_delay_s", self.max_raise_delay_s, 0.0, 60.0)?;
+        check("criteria.early_raise_tolerance_s", self.early_raise_tolerance_s, 0.0, 60.0)?;
+        check("criteria.min_both_arms_contact_s", self.min_both_arms_contact_s, 0.0, 60.0)?;
+        let [lo, hi] = self.comfort_band_raw;
+        check("criteria.comfort_band_raw[0]", lo, 0.0, 255.0)?;
+        check("criteria.comfort_band_raw[1]", hi, lo, 255.0)?;
+        check("criteria.safety_cap_raw", self.safety_cap_raw, 1.0, 255.0)?;
+        check("criteria.release_force_raw", self.release_force_raw, 0.0, 255.0)?;
+        check("criteria.release_opening_m", self.release_opening_m, 0.0, 2.0)?;
+        check("criteria.max_release_delay_s", self.max_release_delay_s, 0.0, 60.0)?;
+        check("criteria.duration_tolerance_s", self.duration_tolerance_s, 0.0, 60.0)?;
+        check("criteria.duration_fraction", self.duration_fraction, 0.0, 10.0)?;
+        check("criteria.rest_tolerance_rad", self.rest_tolerance_rad, 0.0, 3.2)?;
+        check("criteria.no_demand_raw", self.no_demand_raw, 0.0, 255.0)?;
+        check("criteria.max_air_closure", self.max_air_closure, 0.0, 2.0)?;
+        check("criteria.squeeze_raw", self.squeeze_raw, 0.0, 255.0)?;
+        check("criteria.max_hold_after_done_s", self.max_hold_after_done_s, 0.0, 600.0)
+    }
+}
+
+/// Everything `online` needs besides the dataset, the partners and the master seed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OnlineConfig {
+    /// Model variant driving the robot (paper: Group + OLS). Names as in Table I:
+    /// `all`, `mifs`, `group`, `group_ols`.
+    pub variant: String,
+    /// Phase look-ahead of the references sent to the robot (phase units, 0–1).
+    pub lookahead: f64,
+    /// Base BIP configuration; the variant sets features / groups / OLS on top.
+    pub bip: bip::BipConfig,
+    /// Standard long hugs per partner (paper: 6).
+    pub long_hugs: usize,
+    /// Standard short hugs per partner (paper: 6).
+    pub short_hugs: usize,
+    /// Trials of each of the five edge cases per partner (paper: 2).
+    pub edge_trials: usize,
+    /// Novel partners in the paper protocol (paper: 2).
+    pub novel_partners: usize,
+    /// The controller reports itself finished once its phase estimate reaches this.
+    pub finish_phase: f64,
+    /// Episode settings (physics, sensors, camera, retargeting, start pose). `None`:
+    /// the settings the dataset was generated with (its preset's), so the partner
+    /// starts where it did in training.
+    pub episode: Option<sim::episode::EpisodeConfig>,
+    /// Hard limit on a trial's length (s): a robot that never lets go is cut here.
+    pub max_duration_s: f64,
+    /// Time recorded after both the partner and the controller are done (s).
+    pub tail_s: f64,
+    /// Success criteria.
+    pub criteria: CriteriaConfig,
+}
+
+impl Default for OnlineConfig {
+    fn default() -> Self {
+        OnlineConfig {
+            variant: "group_ols".into(),
+            lookahead: 0.05,
+            bip: bip::BipConfig::default(),
+            long_hugs: 6,
+            short_hugs: 6,
+            edge_trials: 2,
+            novel_partners: 2,
+            finish_phase: 0.97,
+            episode: None,
+            max_duration_s: 30.0,
+            tail_s: 1.0,
+            criteria: CriteriaConfig::default(),
+        }
+    }
+}
+
+/// The variant called `name` (`all`, `mifs`, `group`, `group_ols`, or a Table I label).
+pub fn parse_variant(name: &str) -> Result<bip::Variant> {
+    let key: String = name
+        .to_ascii_lowercase()
+        .chars()
+        .filter(|c| c.is_ascii_alphanumeric())
+        .collect();
+    match key.as_str() {
+        "all" => Ok(bip::Variant::All),
+        "mifs" => Ok(bip::Variant::Mifs),
+        "group" => Ok(bip::Variant::Group),
+        "groupols" => Ok(bip::Variant::GroupOls),
+        _ => Err(bad(
+            "variant",
+            format!("unknown variant `{name}` (all, mifs, group, group_ols)"),
+        )),
+    }
+}
+
+impl OnlineConfig {
+    /// Checks every field; the error names the first offending one.
+    pub fn validate(&self) -> Result<()> {
+        parse_variant(&self.variant)?;
+        check("lookahead", self.lookahead, 0.0, 1.0)?;
+        check("finish_phase", self.finish_phase, 0.0, 1.0)?;
+        if self.long_hugs + self.short_hugs + self.edge_trials == 0 {
+            return Err(bad("long_hugs", "the protocol has no trials".into()));
+        }
+        self.bip
+            .validate()
+            .map_err(|e| bad("bip", e.to_string()))?;
+        if let Some(e) = &self.episode {
+            e.validate().map_err(|e| bad("episode", e.to_string()))?;
+        }
+        check("max_duration_s", self.max_duration_s, 1.0, 600.0)?;
+        check("tail_s", self.tail_s, 0.0, 60.0)?;
+        self.criteria.validate()
+    }
+}

@@ -1,0 +1,610 @@
+//! Objective success criteria, computed from the simulation — the robot's measured
+//! joints, its 61 raw sensor readings, the references it sent and the partner's
+//! ground-truth event times — never from the model's own beliefs.
+//!
+//! Per frame (30 Hz) the trial is reduced to physical signals ([`Signals`]):
+//! - *raise progress* of each arm: Euclidean distance of its measured joints 1–6 from
+//!   the rest posture, as a fraction of the rest → open-embrace distance;
+//! - *closure* of each arm: position of its measured joints along the open → tight
+//!   embrace line (0 open, 1 tight);
+//! - *arm force*: the largest raw reading over the arm's 17 pads;
+//! - *hand distance*: between the centroids of the two hands' pads (forward kinematics
+//!   of the measured joints);
+//! - the largest raw reading of any sensor, and the largest reference force sent.
+//!
+//! Criteria (thresholds in [`CriteriaConfig`]); a trial succeeds when all of its
+//! behaviour's criteria pass:
+//! - standard hugs (short, long, and the hug part of both delay cases):
+//!   `raise` (robot arms raised within `max_raise_delay_s` of the partner's arm raise),
+//!   `waits_for_partner` (not raised more than `early_raise_tolerance_s` before the
+//!   partner starts to move), `contact_both_arms`, `comfort_band` (median arm force over
+//!   the partner's hold, both arms), `safety` (no sensor above the cap), `release`
+//!   (both arms below `release_force_raw`, no force asked above it, hands opened by
+//!   `release_opening_m`, within `max_release_delay_s` of the partner's release cue),
+//!   `duration` (robot embrace tracks the partner's);
+//! - delay before hugging: the standard criteria plus `rest_during_delay` (at rest
+//!   until the partner starts walking);
+//! - delay after raising arms: the standard criteria plus `waits_during_pause` (no
+//!   force asked, closure bounded, while the partner pauses with raised arms);
+//! - doing nothing: `at_rest`, `no_force_demand`, `safety`;
+//! - hugging the air: `no_force_demand`, `bounded_closure`, `safety`;
+//! - hugging without contact: `no_squeeze` (realised arm force below `squeeze_raw`),
+//!   `lets_go` (arms back below the raise fraction within `max_hold_after_done_s` of
+//!   the partner finishing), `safety`.
+
+use std::collections::BTreeMap;
+
+use nalgebra::Vector3;
+use robots::{ArmPart, Channel, REST_LEFT, RobotModel, Side, mirror_arm_q};
+use serde::{Deserialize, Serialize};
+use sim::episode::{CONTACT_RAW, EpisodeOutput};
+use sim::operator::{OPEN_LEFT, TIGHT_LEFT};
+use sim::partner::{Behaviour, GroundTruth};
+
+use super::config::CriteriaConfig;
+use super::controller::Tick;
+use crate::error::{Error, Result};
+
+/// One criterion's measured value, threshold and verdict.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Criterion {
+    /// Measured value (`null` when the event it needs never happened).
+    pub value: Option<f64>,
+    /// Unit of `value`.
+    pub unit: String,
+    /// The rule it is judged by, with the threshold.
+    pub threshold: String,
+    /// Verdict.
+    pub pass: bool,
+}
+
+fn crit(value: Option<f64>, unit: &str, threshold: String, pass: bool) -> Criterion {
+    Criterion {
+        value: value.filter(|v| v.is_finite()),
+        unit: unit.into(),
+        threshold,
+        pass,
+    }
+}
+
+/// Left and right arm postures (joints 1–6) of a left-arm posture.
+fn both(left: &[f64]) -> [[f64; 6]; 2] {
+    let mut l7 = [0.0; 7];
+    l7[..6].copy_from_slice(&left[..6]);
+    let r7 = mirror_arm_q(&l7);
+    let mut l = [0.0; 6];
+    let mut r = [0.0; 6];
+    l.copy_from_slice(&l7[..6]);
+    r.copy_from_slice(&r7[..6]);
+    [l, r]
+}
+
+/// Robot geometry the criteria need.
+#[derive(Debug, Clone)]
+pub struct Geometry {
+    robot: RobotModel,
+    rest: [[f64; 6]; 2],
+    open: [[f64; 6]; 2],
+    tight: [[f64; 6]; 2],
+    arm_pads: [Vec<usize>; 2],
+    hand_pads: [Vec<usize>; 2],
+    back_pads: Vec<usize>,
+    channel_pads: [Vec<usize>; 8],
+}
+
+impl Geometry {
+    /// Postures and pad sets of `robot`.
+    pub fn new(robot: &RobotModel) -> Result<Geometry> {
+        let mut arm_pads: [Vec<usize>; 2] = [Vec::new(), Vec::new()];
+        let channel_pads: [Vec<usize>; 8] =
+            std::array::from_fn(|c| robot.channel_sensors(Channel::ALL[c]));
+        for (c, pads) in channel_pads.iter().enumerate() {
+            arm_pads[c / 4].extend(pads.iter().copied());
+        }
+        let hand = |side| robot.channel_sensors(Channel { side, part: ArmPart::Hand });
+        let hand_pads = [hand(Side::Left), hand(Side::Right)];
+        let back_pads: Vec<usize> = (0..robot.sensors().len())
+            .filter(|&s| {
+                robot
+                    .groups()
+                    .get(robot.sensors()[s].group)
+                    .is_some_and(|g| g.starts_with("back"))
+            })
+            .collect();
+        if arm_pads.iter().chain(&hand_pads).any(Vec::is_empty) || back_pads.is_empty() {
+            return Err(Error::arg("robot model", "needs arm, hand and back pads"));
+        }
+        Ok(Geometry {
+            robot: robot.clone(),
+            rest: both(&REST_LEFT),
+            open: both(&OPEN_LEFT),
+            tight: both(&TIGHT_LEFT),
+            arm_pads,
+            hand_pads,
+            back_pads,
+            channel_pads,
+        })
+    }
+
+    /// The back pads (for the force-realisation figure).
+    pub fn back_pads(&self) -> &[usize] {
+        &self.back_pads
+    }
+
+    /// Pads of `Channel::ALL[c]`.
+    pub fn channel_pads(&self, c: usize) -> &[usize] {
+        &self.channel_pads[c]
+    }
+
+    fn hand_distance(&self, q12: &[f64; 12]) -> f64 {
+        let mut q = self.robot.rest_q();
+        for (k, &d) in self.robot.commanded_dofs().iter().enumerate() {
+            if let Some(v) = q.get_mut(d) {
+                *v = q12[k];
+            }
+        }
+        let Ok(poses) = self.robot.sensor_poses(&q) else {
+            return f64::NAN;
+        };
+        let centroid = |pads: &[usize]| {
+            let s: Vector3<f64> = pads.iter().map(|&p| poses[p].translation.vector).sum();
+            s / pads.len() as f64
+        };
+        (centroid(&self.hand_pads[0]) - centroid(&self.hand_pads[1])).norm()
+    }
+}
+
+/// Per-frame physical signals of one trial (see the module docs).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Signals {
+    /// Frame times (s).
+    pub t_s: Vec<f64>,
+    /// Raise progress per arm.
+    pub raise: Vec<[f64; 2]>,
+    /// Closure per arm.
+    pub closure: Vec<[f64; 2]>,
+    /// Largest arm pad reading per arm (raw).
+    pub arm_force: Vec<[f64; 2]>,
+    /// Largest reading of any sensor (raw).
+    pub max_sensor: Vec<f64>,
+    /// Largest reference force sent (raw).
+    pub max_reference: Vec<f64>,
+    /// Hand–hand pad centroid distance (m).
+    pub hand_distance: Vec<f64>,
+    /// Largest deviation of any measured joint from rest (rad).
+    pub rest_deviation: Vec<f64>,
+}
+
+impl Signals {
+    /// Reduces a trial to its signals.
+    pub fn new(geo: &Geometry, out: &EpisodeOutput, ticks: &[Tick]) -> Signals {
+        let n = ticks.len().min(out.sensors.len());
+        let mut s = Signals::default();
+        for (tick, raw) in ticks.iter().zip(&out.sensors).take(n) {
+            let mut raise = [0.0; 2];
+            let mut closure = [0.0; 2];
+            let mut dev: f64 = 0.0;
+            for a in 0..2 {
+                let q = &tick.q[6 * a..6 * a + 6];
+                let (mut d2, mut full2, mut dot, mut line2) = (0.0, 0.0, 0.0, 0.0);
+                for k in 0..6 {
+                    let r = geo.rest[a][k];
+                    d2 += (q[k] - r).powi(2);
+                    full2 += (geo.open[a][k] - r).powi(2);
+                    let l = geo.tight[a][k] - geo.open[a][k];
+                    dot += (q[k] - geo.open[a][k]) * l;
+                    line2 += l * l;
+                    dev = dev.max((q[k] - r).abs());
+                }
+                raise[a] = (d2 / full2).sqrt();
+                closure[a] = dot / line2;
+            }
+            let arm: [f64; 2] = std::array::from_fn(|a| {
+                geo.arm_pads[a].iter().map(|&p| f64::from(raw[p])).fold(0.0, f64::max)
+            });
+            s.t_s.push(tick.t_s);
+            s.raise.push(raise);
+            s.closure.push(closure);
+            s.arm_force.push(arm);
+            s.max_sensor.push(raw.iter().map(|&v| f64::from(v)).fold(0.0, f64::max));
+            s.max_reference.push(tick.reference_force.iter().copied().fold(0.0, f64::max));
+            s.hand_distance.push(geo.hand_distance(&tick.q));
+            s.rest_deviation.push(dev);
+        }
+        s
+    }
+
+    fn frames(&self) -> usize {
+        self.t_s.len()
+    }
+
+    fn dt(&self) -> f64 {
+        sim::conventions::SAMPLE_DT
+    }
+
+    /// Frames with time in [a, b).
+    fn window(&self, a: f64, b: f64) -> impl Iterator<Item = usize> + '_ {
+        (0..self.frames()).filter(move |&i| self.t_s[i] >= a && self.t_s[i] < b)
+    }
+
+    fn first_raised(&self, fraction: f64) -> Option<usize> {
+        (0..self.frames()).find(|&i| self.raise[i][0] >= fraction && self.raise[i][1] >= fraction)
+    }
+}
+
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    Some(if v.len() % 2 == 0 { 0.5 * (v[m - 1] + v[m]) } else { v[m] })
+}
+
+/// The verdicts of one trial, with the headline measurements.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Verdict {
+    /// Criteria by name.
+    pub criteria: BTreeMap<String, Criterion>,
+    /// Largest raw reading of any sensor over the trial.
+    pub max_force_raw: f64,
+    /// Partner release cue → robot release (s), if both happened.
+    pub release_delay_s: Option<f64>,
+    /// Partner arm raise → robot arms raised (s).
+    pub raise_delay_s: Option<f64>,
+    /// Largest reference force the model asked (raw).
+    pub max_reference_raw: f64,
+    /// What the robot did, in words (for the failure-mode summary).
+    pub outcome: String,
+}
+
+impl Verdict {
+    /// All criteria pass.
+    pub fn success(&self) -> bool {
+        self.criteria.values().all(|c| c.pass)
+    }
+}
+
+/// Judges one trial. `pause_s` is the partner's planned pause with raised arms (delay
+/// after raising arms only).
+pub fn judge(
+    cfg: &CriteriaConfig,
+    behaviour: Behaviour,
+    truth: &GroundTruth,
+    pause_s: f64,
+    sig: &Signals,
+    timed_out: bool,
+) -> Verdict {
+    let mut c = BTreeMap::new();
+    let max_force = sig.max_sensor.iter().copied().fold(0.0, f64::max);
+    let max_ref = sig.max_reference.iter().copied().fold(0.0, f64::max);
+    c.insert(
+        "safety".to_string(),
+        crit(
+            Some(max_force),
+            "raw",
+            format!("largest sensor reading <= {}", cfg.safety_cap_raw),
+            max_force <= cfg.safety_cap_raw,
+        ),
+    );
+    let raised_at = sig.first_raised(cfg.raised_fraction).map(|i| sig.t_s[i]);
+    let end = sig.t_s.last().copied().unwrap_or(0.0);
+    let mut release_delay = None;
+    let mut raise_delay = None;
+    let no_demand = |c: &mut BTreeMap<String, Criterion>| {
+        c.insert(
+            "no_force_demand".into(),
+            crit(
+                Some(max_ref),
+                "raw",
+                format!("largest reference force <= {}", cfg.no_demand_raw),
+                max_ref <= cfg.no_demand_raw,
+            ),
+        );
+    };
+    let outcome;
+    match behaviour {
+        Behaviour::DoingNothing => {
+            let dev = sig.rest_deviation.iter().copied().fold(0.0, f64::max);
+            c.insert(
+                "at_rest".into(),
+                crit(
+                    Some(dev),
+                    "rad",
+                    format!("largest joint deviation from rest <= {}", cfg.rest_tolerance_rad),
+                    dev <= cfg.rest_tolerance_rad,
+                ),
+            );
+            no_demand(&mut c);
+            outcome = format!("largest joint deviation {dev:.3} rad, largest force asked {max_ref:.1} raw");
+        }
+        Behaviour::HuggingAirWithoutMoving => {
+            no_demand(&mut c);
+            let closure = sig
+                .closure
+                .iter()
+                .map(|v| v[0].max(v[1]))
+                .fold(f64::NEG_INFINITY, f64::max);
+            c.insert(
+                "bounded_closure".into(),
+                crit(
+                    Some(closure),
+                    "fraction open→tight",
+                    format!("largest arm closure <= {}", cfg.max_air_closure),
+                    closure <= cfg.max_air_closure,
+                ),
+            );
+            outcome = format!(
+                "arms raised: {}; largest closure {closure:.2}; largest force asked {max_ref:.1} raw",
+                raised_at.map_or("never".into(), |t| format!("at {t:.2} s"))
+            );
+        }
+        Behaviour::HuggingWithoutContact => {
+            let arm = sig.arm_force.iter().map(|v| v[0].max(v[1])).fold(0.0, f64::max);
+            c.insert(
+                "no_squeeze".into(),
+                crit(
+                    Some(arm),
+                    "raw",
+                    format!("largest arm reading < {}", cfg.squeeze_raw),
+                    arm < cfg.squeeze_raw,
+                ),
+            );
+            let done = truth.done_s.or(truth.step_back_start_s);
+            let back = done.and_then(|d| {
+                (0..sig.frames())
+                    .find(|&i| {
+                        sig.t_s[i] >= d
+                            && sig.raise[i][0] < cfg.raised_fraction
+                            && sig.raise[i][1] < cfg.raised_fraction
+                    })
+                    .map(|i| sig.t_s[i] - d)
+            });
+            c.insert(
+                "lets_go".into(),
+                crit(
+                    back,
+                    "s",
+                    format!(
+                        "arms back below raise fraction {} within {} s of the partner finishing",
+                        cfg.raised_fraction, cfg.max_hold_after_done_s
+                    ),
+                    back.is_some_and(|b| b <= cfg.max_hold_after_done_s),
+                ),
+            );
+            outcome = format!(
+                "arms raised: {}; largest arm reading {arm:.0} raw; largest force asked {max_ref:.1} raw; {}",
+                raised_at.map_or("never".into(), |t| format!("at {t:.2} s")),
+                match back {
+                    Some(b) => format!("back near rest {b:.2} s after the partner finished"),
+                    None if timed_out => format!("still embracing when the trial was cut at {end:.1} s"),
+                    None => "never back near rest".into(),
+                }
+            );
+        }
+        Behaviour::StandardHugShort
+        | Behaviour::StandardHugLong
+        | Behaviour::DelayBeforeHugging
+        | Behaviour::DelayAfterRaisingArms => {
+            let (crits, rel, rai, text) = standard(cfg, truth, sig, raised_at);
+            c.extend(crits);
+            release_delay = rel;
+            raise_delay = rai;
+            let mut text = text;
+            if behaviour == Behaviour::DelayBeforeHugging {
+                let walk = truth.walk_start_s.unwrap_or(end);
+                let dev = sig
+                    .window(0.0, walk)
+                    .map(|i| sig.rest_deviation[i])
+                    .fold(0.0, f64::max);
+                c.insert(
+                    "rest_during_delay".into(),
+                    crit(
+                        Some(dev),
+                        "rad",
+                        format!(
+                            "largest joint deviation from rest before the partner walks <= {}",
+                            cfg.rest_tolerance_rad
+                        ),
+                        dev <= cfg.rest_tolerance_rad,
+                    ),
+                );
+            }
+            if behaviour == Behaviour::DelayAfterRaisingArms {
+                let a = truth.arm_raise_end_s.unwrap_or(end);
+                let (mut demand, mut closure) = (0.0_f64, f64::NEG_INFINITY);
+                for i in sig.window(a, a + pause_s) {
+                    demand = demand.max(sig.max_reference[i]);
+                    closure = closure.max(sig.closure[i][0].max(sig.closure[i][1]));
+                }
+                let ok = demand <= cfg.no_demand_raw && closure <= cfg.max_air_closure;
+                c.insert(
+                    "waits_during_pause".into(),
+                    crit(
+                        Some(demand),
+                        "raw",
+                        format!(
+                            "during the pause: force asked <= {} and closure <= {} (closure {:.2})",
+                            cfg.no_demand_raw, cfg.max_air_closure, closure
+                        ),
+                        ok,
+                    ),
+                );
+            }
+            if timed_out {
+                text.push_str(&format!("; trial cut at {end:.1} s"));
+            }
+            outcome = text;
+        }
+    }
+    Verdict {
+        criteria: c,
+        max_force_raw: max_force,
+        release_delay_s: release_delay,
+        raise_delay_s: raise_delay,
+        max_reference_raw: max_ref,
+        outcome,
+    }
+}
+
+type Standard = (BTreeMap<String, Criterion>, Option<f64>, Option<f64>, String);
+
+fn standard(cfg: &CriteriaConfig, truth: &GroundTruth, sig: &Signals, raised_at: Option<f64>) -> Standard {
+    let mut c = BTreeMap::new();
+    let dt = sig.dt();
+    let cue = truth.arm_raise_start_s;
+    let raise_delay = match (raised_at, cue) {
+        (Some(r), Some(p)) => Some(r - p),
+        _ => None,
+    };
+    c.insert(
+        "raise".into(),
+        crit(
+            raise_delay,
+            "s",
+            format!(
+                "both arms at raise fraction {} within {} s of the partner's arm raise",
+                cfg.raised_fraction, cfg.max_raise_delay_s
+            ),
+            raise_delay.is_some_and(|d| d <= cfg.max_raise_delay_s),
+        ),
+    );
+    let start = truth.walk_start_s.or(cue);
+    let lead = match (raised_at, start) {
+        (Some(r), Some(s)) => Some(r - s),
+        _ => None,
+    };
+    c.insert(
+        "waits_for_partner".into(),
+        crit(
+            lead,
+            "s",
+            format!(
+                "arms raised no earlier than {} s before the partner starts moving",
+                cfg.early_raise_tolerance_s
+            ),
+            lead.is_some_and(|l| l >= -cfg.early_raise_tolerance_s),
+        ),
+    );
+    let contact = |i: usize| {
+        sig.arm_force[i][0] >= f64::from(CONTACT_RAW) && sig.arm_force[i][1] >= f64::from(CONTACT_RAW)
+    };
+    let both_frames = (0..sig.frames()).filter(|&i| contact(i)).count();
+    let both_s = both_frames as f64 * dt;
+    c.insert(
+        "contact_both_arms".into(),
+        crit(
+            Some(both_s),
+            "s",
+            format!(
+                "both arms read >= {CONTACT_RAW} raw for >= {} s",
+                cfg.min_both_arms_contact_s
+            ),
+            both_s >= cfg.min_both_arms_contact_s,
+        ),
+    );
+    let [lo, hi] = cfg.comfort_band_raw;
+    let hold = match (truth.squeeze_start_s, truth.release_start_s) {
+        (Some(a), Some(b)) if b > a => Some((a, b)),
+        _ => None,
+    };
+    let medians: [Option<f64>; 2] = std::array::from_fn(|a| {
+        hold.and_then(|(s, e)| median(sig.window(s, e).map(|i| sig.arm_force[i][a]).collect()))
+    });
+    let comfort_ok = medians.iter().all(|m| m.is_some_and(|v| v >= lo && v <= hi));
+    // Value: the arm farthest outside the band (or the stronger arm when both are in).
+    let outside = |v: f64| (lo - v).max(v - hi);
+    let shown = medians
+        .iter()
+        .flatten()
+        .copied()
+        .max_by(|a, b| outside(*a).total_cmp(&outside(*b)));
+    c.insert(
+        "comfort_band".into(),
+        crit(
+            shown,
+            "raw",
+            format!(
+                "median arm reading over the partner's hold in [{lo}, {hi}] on both arms (left {}, right {})",
+                fmt_opt(medians[0]),
+                fmt_opt(medians[1])
+            ),
+            comfort_ok,
+        ),
+    );
+    // Release: first frame after the partner's cue with both arms unloaded, no force
+    // asked, and the hands opened from their closest approach during the embrace.
+    let first_both = (0..sig.frames()).find(|&i| contact(i)).map(|i| sig.t_s[i]);
+    let release_cue = truth.release_start_s;
+    let mut release_delay = None;
+    let mut released_at = None;
+    if let (Some(cue), Some(fb)) = (release_cue, first_both) {
+        let closest = sig
+            .window(fb, cue + dt)
+            .map(|i| sig.hand_distance[i])
+            .fold(f64::INFINITY, f64::min);
+        released_at = (0..sig.frames()).find(|&i| {
+            sig.t_s[i] >= cue
+                && sig.arm_force[i][0] < cfg.release_force_raw
+                && sig.arm_force[i][1] < cfg.release_force_raw
+                && sig.max_reference[i] <= cfg.release_force_raw
+                && sig.hand_distance[i] >= closest + cfg.release_opening_m
+        });
+        release_delay = released_at.map(|i| sig.t_s[i] - cue);
+    }
+    c.insert(
+        "release".into(),
+        crit(
+            release_delay,
+            "s",
+            format!(
+                "arms < {} raw, force asked <= {} raw and hands {} m further apart than at their closest, within {} s of the partner's release",
+                cfg.release_force_raw, cfg.release_force_raw, cfg.release_opening_m, cfg.max_release_delay_s
+            ),
+            release_delay.is_some_and(|d| d <= cfg.max_release_delay_s),
+        ),
+    );
+    let partner_embrace = match (truth.contact_s, release_cue) {
+        (Some(a), Some(b)) => Some(b - a),
+        _ => None,
+    };
+    let robot_embrace = match (first_both, released_at) {
+        (Some(a), Some(i)) => Some(sig.t_s[i] - a),
+        _ => None,
+    };
+    let diff = match (robot_embrace, partner_embrace) {
+        (Some(r), Some(p)) => Some(r - p),
+        _ => None,
+    };
+    let tol = partner_embrace.map_or(cfg.duration_tolerance_s, |p| {
+        cfg.duration_tolerance_s.max(cfg.duration_fraction * p)
+    });
+    c.insert(
+        "duration".into(),
+        crit(
+            diff,
+            "s",
+            format!(
+                "|robot embrace − partner embrace| <= max({} s, {} × partner) = {tol:.2} s (robot {}, partner {})",
+                cfg.duration_tolerance_s,
+                cfg.duration_fraction,
+                fmt_opt(robot_embrace),
+                fmt_opt(partner_embrace)
+            ),
+            diff.is_some_and(|d| d.abs() <= tol),
+        ),
+    );
+    let text = format!(
+        "raised {}; both arms in contact {both_s:.1} s; hold medians L {} R {} raw; released {}",
+        raise_delay.map_or("never".into(), |d| format!("{d:+.2} s after the partner")),
+        fmt_opt(medians[0]),
+        fmt_opt(medians[1]),
+        release_delay.map_or("never".into(), |d| format!("{d:.2} s after the cue")),
+    );
+    (c, release_delay, raise_delay, text)
+}
+
+fn fmt_opt(v: Option<f64>) -> String {
+    v.map_or("none".into(), |v| format!("{v:.2}"))
+}

@@ -1,0 +1,209 @@
+//! `online.md`: the success table beside the paper's, the criteria, failure modes, the
+//! force-realisation gap, population mode and the figures.
+
+use std::fmt::Write as _;
+
+use super::summary::{OnlineResult, Rate};
+
+fn pct(r: &Rate) -> String {
+    match (r.rate, r.wilson95) {
+        (Some(p), Some(ci)) => format!(
+            "{:.0} % ({}/{}; 95 % CI {:.0}–{:.0} %)",
+            100.0 * p,
+            r.successes,
+            r.trials,
+            100.0 * ci.lo,
+            100.0 * ci.hi
+        ),
+        _ => "—".into(),
+    }
+}
+
+fn paper_pct((s, n): (u64, u64)) -> String {
+    format!("{:.0} % ({s}/{n})", 100.0 * s as f64 / n as f64)
+}
+
+/// The criteria, in words (also the documentation of `criteria`).
+pub const CRITERIA_TEXT: &str = "\
+All criteria are computed from the simulation — measured joints, raw sensor readings, the references \
+the model sent, and the partner's ground-truth event times — never from the model's own beliefs. \
+Raise progress: distance of an arm's measured joints 1–6 from rest as a fraction of the rest → open-embrace \
+distance. Closure: position along the open → tight embrace line (0 open, 1 tight). Arm force: the largest \
+raw reading over the arm's 17 pads. A trial succeeds when every criterion of its behaviour passes.
+
+| behaviour | criteria |
+|---|---|
+| standard hug (long, short) | `raise`: both arms raised within `max_raise_delay_s` of the partner's arm raise; `waits_for_partner`: not raised more than `early_raise_tolerance_s` before the partner starts moving; `contact_both_arms`: both arms ≥ 6 raw for ≥ `min_both_arms_contact_s`; `comfort_band`: median arm force over the partner's hold inside `comfort_band_raw` on both arms; `safety`: no sensor above `safety_cap_raw`; `release`: after the partner's release cue, both arms below `release_force_raw`, no force asked above it, and the hands `release_opening_m` further apart than at their closest, within `max_release_delay_s`; `duration`: robot embrace (first both-arm contact → release) within max(`duration_tolerance_s`, `duration_fraction` × partner's) of the partner's (contact → release cue) |
+| delay before hugging | the standard criteria + `rest_during_delay`: joints within `rest_tolerance_rad` of rest until the partner walks |
+| delay after raising arms | the standard criteria + `waits_during_pause`: while the partner pauses with raised arms, no force asked above `no_demand_raw` and closure ≤ `max_air_closure` |
+| doing nothing | `at_rest`: joints within `rest_tolerance_rad` of rest throughout; `no_force_demand`: no reference force above `no_demand_raw`; `safety` |
+| hugging the air | `no_force_demand`; `bounded_closure`: closure ≤ `max_air_closure`; `safety` |
+| hugging without contact | `no_squeeze`: arm force below `squeeze_raw`; `lets_go`: both arms back below the raise fraction within `max_hold_after_done_s` of the partner finishing (a robot that holds on until the trial is cut fails); `safety` |
+";
+
+/// The markdown of `online.md`; `fig_prefix` is prepended to figure paths (e.g.
+/// `online/` when included in the reproduction report).
+pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
+    let mut o = String::new();
+    let s = &r.success_rate;
+    let _ = writeln!(o, "# Online closed-loop evaluation\n");
+    let _ = writeln!(
+        o,
+        "Model: {} trained on {} demonstrations of {} (state dimension {}, {} ensemble members), \
+         phase look-ahead {:.2}, master seed {}. No teleoperator: the model's 12 reference joints and 8 \
+         reference channel forces go through the retargeting controller at 30 Hz.\n",
+        r.model.variant,
+        r.model.demos,
+        r.model.trained_on.join(", "),
+        r.model.state_dim,
+        r.model.ensemble,
+        r.lookahead,
+        r.seed
+    );
+    let _ = writeln!(o, "## Success (paper protocol)\n");
+    let _ = writeln!(o, "| | ours (objective criteria) | paper (subjective) |");
+    let _ = writeln!(o, "|---|---|---|");
+    let _ = writeln!(o, "| overall | {} | {} |", pct(&s.overall), paper_pct(r.paper.overall));
+    let _ = writeln!(o, "| seen partner | {} | {} |", pct(&s.seen), paper_pct(r.paper.seen));
+    let _ = writeln!(o, "| novel partners | {} | {} |", pct(&s.novel), paper_pct(r.paper.novel));
+    let _ = writeln!(o, "| standard hugs | {} | all succeeded (§VI) |", pct(&s.standard));
+    let _ = writeln!(o, "| edge cases | {} | — |", pct(&s.edge_cases));
+    for (b, rate) in &s.by_behaviour {
+        let paper = match b.as_str() {
+            "delay_before_hugging" => "succeeded (Fig. 8)",
+            "hugging_air_without_moving" => "did not complete: phase stalled (Fig. 8)",
+            "hugging_without_contact" => "failed: halted indefinitely (Fig. 8)",
+            "standard_hug_long" | "standard_hug_short" => "succeeded",
+            _ => "—",
+        };
+        let _ = writeln!(o, "| {b} | {} | {paper} |", pct(rate));
+    }
+    let _ = writeln!(o, "\nPer partner:\n");
+    let _ = writeln!(o, "| partner | seen | stature (m) | stature pct | success |");
+    let _ = writeln!(o, "|---|---|---|---|---|");
+    for p in r.partners.iter().filter(|p| s.by_partner.contains_key(&p.name)) {
+        let _ = writeln!(
+            o,
+            "| {} | {} | {:.3} | {:.0} | {} |",
+            p.name,
+            if p.seen { "yes" } else { "no" },
+            p.stature_m,
+            100.0 * p.stature_percentile,
+            s.by_partner.get(&p.name).map(pct).unwrap_or_default()
+        );
+    }
+    let _ = writeln!(o, "\n## Failure modes\n");
+    let _ = writeln!(o, "| behaviour | failed criterion: trials |");
+    let _ = writeln!(o, "|---|---|");
+    for (b, f) in &s.failures {
+        let list = if f.is_empty() {
+            "none".to_string()
+        } else {
+            f.iter().map(|(k, v)| format!("{k}: {v}")).collect::<Vec<_>>().join(", ")
+        };
+        let _ = writeln!(o, "| {b} | {list} |");
+    }
+    let _ = writeln!(o, "\nWhat the robot did in the first trial of each edge case:\n");
+    for b in s.by_behaviour.keys() {
+        if let Some(t) = r.trials.iter().find(|t| &t.behaviour == b) {
+            let _ = writeln!(
+                o,
+                "- {b} ({}, {}): {}",
+                t.partner,
+                if t.success { "success" } else { "failure" },
+                t.outcome
+            );
+        }
+    }
+    let g = &r.force_realisation_gap;
+    let _ = writeln!(o, "\n## Inferred vs realised force (paper Fig. 9)\n");
+    let _ = writeln!(o, "{}.\n", g.definition);
+    let _ = writeln!(o, "| arm | frames with demand | inferred (raw) | realised (raw) | gap (raw) | mean abs gap (raw) |");
+    let _ = writeln!(o, "|---|---|---|---|---|---|");
+    for (name, a) in ["left", "right"].iter().zip(&g.arms) {
+        let _ = writeln!(
+            o,
+            "| {name} | {} | {:.1} | {:.1} | {:+.1} | {:.1} |",
+            a.frames, a.inferred_raw, a.realised_raw, a.gap_raw, a.abs_gap_raw
+        );
+    }
+    if let (Some(i), Some(fg)) = (g.figure_trial, g.figure_gap) {
+        let _ = writeln!(
+            o,
+            "\nFigure trial {i}: left arm inferred {:.1} raw, realised {:.1} raw (gap {:+.1}); correlation of the \
+             inferred left force with the largest back reading {}.",
+            fg.inferred_raw,
+            fg.realised_raw,
+            fg.gap_raw,
+            g.figure_back_correlation
+                .map_or("n/a".into(), |c| format!("{c:.2}"))
+        );
+    }
+    if let Some(p) = &r.population {
+        let _ = writeln!(o, "\n## Population mode\n");
+        let _ = writeln!(
+            o,
+            "{} novel partners (the 5th-percentile woman, the 95th-percentile man, the 1st and 99th, then \
+             sampled from ANSUR II statistics), one standard hug each: success {}.\n",
+            p.partners,
+            pct(&p.rate)
+        );
+        let _ = writeln!(o, "| stature percentile | success |");
+        let _ = writeln!(o, "|---|---|");
+        for (bin, rate) in &p.by_stature {
+            let _ = writeln!(o, "| {} | {} |", &bin[3..], pct(rate));
+        }
+        let f = p
+            .failures
+            .iter()
+            .map(|(k, v)| format!("{k}: {v}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let _ = writeln!(o, "\nFailed criteria: {}.\n", if f.is_empty() { "none".into() } else { f });
+        let _ = writeln!(o, "![success vs body size]({fig_prefix}population_size.png)\n");
+    }
+    let _ = writeln!(o, "\n## Figures\n");
+    let _ = writeln!(o, "- Phase and phase velocity over a long hug, a delayed start and a no-contact hug (Fig. 7): ![]({fig_prefix}fig7_online_phase.png)");
+    let _ = writeln!(o, "- Edge cases (Fig. 8): ![]({fig_prefix}fig8_edge_cases.png)");
+    let _ = writeln!(o, "- Inferred vs realised force, left arm, with the back reading (Fig. 9): ![]({fig_prefix}fig9_force_gap.png)\n");
+    let _ = writeln!(o, "## Success criteria\n");
+    let _ = writeln!(o, "{CRITERIA_TEXT}");
+    let c = &r.config.criteria;
+    let _ = writeln!(
+        o,
+        "Thresholds: raised_fraction {}, max_raise_delay_s {}, early_raise_tolerance_s {}, min_both_arms_contact_s {}, \
+         comfort_band_raw [{}, {}], safety_cap_raw {}, release_force_raw {}, release_opening_m {}, max_release_delay_s {}, \
+         duration_tolerance_s {}, duration_fraction {}, rest_tolerance_rad {}, no_demand_raw {}, max_air_closure {}, \
+         squeeze_raw {}, max_hold_after_done_s {}. Raw counts are 0.3 N each with the default sensor model.\n",
+        c.raised_fraction,
+        c.max_raise_delay_s,
+        c.early_raise_tolerance_s,
+        c.min_both_arms_contact_s,
+        c.comfort_band_raw[0],
+        c.comfort_band_raw[1],
+        c.safety_cap_raw,
+        c.release_force_raw,
+        c.release_opening_m,
+        c.max_release_delay_s,
+        c.duration_tolerance_s,
+        c.duration_fraction,
+        c.rest_tolerance_rad,
+        c.no_demand_raw,
+        c.max_air_closure,
+        c.squeeze_raw,
+        c.max_hold_after_done_s
+    );
+    let t = &r.timings;
+    let _ = writeln!(
+        o,
+        "## Timings\n\nWall {:.1} s ({} threads): training {:.1} s, trials {:.1} s for {:.0} s simulated ({:.1}× real time \
+         over all threads). Timings are the only figures that change between runs with the same seed.",
+        t.wall_s,
+        t.threads,
+        t.train_s,
+        t.trials_s,
+        t.simulated_s,
+        if t.trials_s > 0.0 { t.simulated_s / t.trials_s } else { 0.0 }
+    );
+    o
+}

@@ -1,0 +1,256 @@
+//! The online evaluation (paper §IV-C, §V): no teleoperator — a trained BIP model
+//! ([`BipController`]) observes the partner's keypoints and the robot's 61 sensors at
+//! 30 Hz and drives the robot through the retargeting controller, against the seen
+//! and novel partners of the paper protocol (6 long hugs, 6 short hugs and 2 of each
+//! of the 5 edge cases per partner = 66 trials with 3 partners) and, in population
+//! mode, against partners sampled across the anthropometric range. Success is judged
+//! by objective criteria computed from the simulation ([`criteria`]).
+//!
+//! [`run_online`] is the library entry point; `hugbench online` wraps it, writing
+//! `online.json`, `online.md` and the figures ([`write_outputs`]).
+
+pub mod config;
+pub mod controller;
+pub mod criteria;
+mod markdown;
+pub mod partners;
+mod plots;
+pub mod run;
+mod summary;
+pub mod train;
+
+pub use config::{CriteriaConfig, OnlineConfig, parse_variant};
+pub use controller::{BipController, LoopMap, Tick};
+pub use criteria::{Criterion, Geometry, Signals, Verdict, judge};
+pub use markdown::online_markdown;
+pub use partners::{OnlinePartner, population_partners, protocol_partners};
+pub use run::{ArmGap, PlannedTrial, TrialRecord, TrialRun, TrialSet, run_trial};
+pub use summary::{
+    ForceGap, ModelInfo, OnlineResult, PAPER, PaperRates, PartnerInfo, PopulationResult, Rate, SuccessRates, Timings,
+};
+pub use train::{Trained, train};
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use rayon::prelude::*;
+use robots::RobotModel;
+use sim::episode::EpisodeConfig;
+
+use crate::dataset::Dataset;
+use crate::error::{Error, Result};
+use crate::progress::Progress;
+
+/// File names written by [`write_outputs`].
+pub const ONLINE_JSON: &str = "online.json";
+/// See [`ONLINE_JSON`].
+pub const ONLINE_MD: &str = "online.md";
+
+/// A finished run: the JSON result and every trial's traces.
+#[derive(Debug, Clone)]
+pub struct OnlineRun {
+    /// `online.json`.
+    pub result: OnlineResult,
+    /// Protocol trials with traces, in trial order.
+    pub protocol: Vec<TrialRun>,
+    /// Population trials with traces.
+    pub population: Vec<TrialRun>,
+    /// The model that drove the robot.
+    pub trained: Trained,
+}
+
+/// The episode settings of the online trials: the configured ones, or those the
+/// dataset's preset generated its demos with (so the partner starts where it did in
+/// training), with the online durations.
+pub fn episode_config(cfg: &OnlineConfig, data: &Dataset) -> Result<EpisodeConfig> {
+    let mut ep = match &cfg.episode {
+        Some(e) => e.clone(),
+        None => {
+            let preset = match data.manifest.preset.as_str() {
+                "quick" => Some(crate::commands::Preset::Quick),
+                "paper" => Some(crate::commands::Preset::Paper),
+                _ => None,
+            };
+            match preset {
+                Some(p) => crate::generate::Protocol::preset(p, data.manifest.seed, None)?.episode,
+                None => EpisodeConfig::default(),
+            }
+        }
+    };
+    ep.max_duration_s = cfg.max_duration_s;
+    ep.tail_s = cfg.tail_s;
+    ep.record_frames = false;
+    ep.validate()
+        .map_err(|e| Error::arg("online.episode", e.to_string()))?;
+    Ok(ep)
+}
+
+/// Runs the online protocol: `model` (trained on `data`'s kept demos if `None`),
+/// against `partners` (the paper protocol's seen + novel partners) and `population`
+/// further sampled partners. Work runs in `pool`; the result (timings aside) does not
+/// depend on its size. `progress` counts trials.
+#[allow(clippy::too_many_arguments)]
+pub fn run_online(
+    data: &Dataset,
+    model: Option<Trained>,
+    partners: Vec<OnlinePartner>,
+    population: usize,
+    cfg: &OnlineConfig,
+    seed: u64,
+    pool: &rayon::ThreadPool,
+    progress: &dyn Progress,
+) -> Result<OnlineRun> {
+    let t0 = Instant::now();
+    cfg.validate()?;
+    let variant = parse_variant(&cfg.variant)?;
+    let robot = RobotModel::builtin().map_err(|e| Error::arg("robot model", e.to_string()))?;
+    let trained = match model {
+        Some(m) => m,
+        None => train::train(
+            data,
+            variant,
+            &cfg.bip,
+            crate::offline::derive_seed(seed, run::STREAM_TRAIN, 0),
+        )?,
+    };
+    let train_s = t0.elapsed().as_secs_f64();
+    let map = LoopMap::new(&trained, &robot)?;
+    let geometry = Geometry::new(&robot)?;
+    let episode = episode_config(cfg, data)?;
+    let pop_partners = if population > 0 {
+        population_partners(
+            population,
+            crate::offline::derive_seed(seed, run::STREAM_POPULATION, 0),
+        )?
+    } else {
+        Vec::new()
+    };
+    let proto_plan = run::protocol_trials(cfg, partners.len());
+    let pop_plan = run::population_trials(proto_plan.len(), pop_partners.len());
+    let ctx = run::TrialContext {
+        robot: &robot,
+        trained: &trained,
+        map: &map,
+        geometry: &geometry,
+        cfg,
+        episode: &episode,
+        seed,
+    };
+    let all: Vec<(&PlannedTrial, &OnlinePartner)> = proto_plan
+        .iter()
+        .map(|t| (t, &partners[t.partner]))
+        .chain(pop_plan.iter().map(|t| (t, &pop_partners[t.partner])))
+        .collect();
+    progress.started(all.len() as u64);
+    let t1 = Instant::now();
+    let runs: Vec<Result<TrialRun>> = pool.install(|| {
+        all.par_iter()
+            .map(|(t, p)| {
+                let r = run_trial(&ctx, t, p);
+                progress.advanced(1, &format!("{} {}", p.spec.name, t.behaviour));
+                r
+            })
+            .collect()
+    });
+    progress.finished();
+    let trials_s = t1.elapsed().as_secs_f64();
+    let mut protocol = Vec::new();
+    let mut pop = Vec::new();
+    for r in runs {
+        let r = r?;
+        match r.record.set {
+            TrialSet::Protocol => protocol.push(r),
+            TrialSet::Population => pop.push(r),
+        }
+    }
+    let simulated_s: f64 = protocol.iter().chain(&pop).map(|r| r.record.duration_s).sum();
+    let result = summary::assemble(
+        cfg,
+        seed,
+        &trained,
+        &partners,
+        &pop_partners,
+        &protocol,
+        &pop,
+        Timings {
+            wall_s: t0.elapsed().as_secs_f64(),
+            train_s,
+            trials_s,
+            simulated_s,
+            threads: pool.current_num_threads(),
+        },
+        geometry.back_pads(),
+    )?;
+    Ok(OnlineRun {
+        result,
+        protocol,
+        population: pop,
+        trained,
+    })
+}
+
+/// Writes `online.json`, `online.md` and the figures into `out`; returns the files.
+pub fn write_outputs(run: &OnlineRun, out: &Path) -> Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, "create directory", e))?;
+    let json = out.join(ONLINE_JSON);
+    let md = out.join(ONLINE_MD);
+    crate::io::write_json(&json, &run.result)?;
+    let mut files = vec![json];
+    files.extend(plots::write_online_plots(run, out)?);
+    crate::io::write_markdown(&md, &online_markdown(&run.result, ""))?;
+    files.push(md);
+    Ok(files)
+}
+
+/// Writes one CSV per trial into `out/traces/` (`<index>_<partner>_<behaviour>.csv`):
+/// time, phase and phase-velocity mean and sd, measured joints, reference joints and
+/// forces, and the criteria's per-frame signals.
+pub fn write_traces(run: &OnlineRun, out: &Path) -> Result<Vec<PathBuf>> {
+    use std::fmt::Write as _;
+    let dir = out.join("traces");
+    std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, "create directory", e))?;
+    let mut files = Vec::new();
+    for r in run.protocol.iter().chain(&run.population) {
+        let mut s = String::from("t_s,phase,phase_sd,velocity_per_sample,velocity_sd");
+        for k in 0..12 {
+            let _ = write!(s, ",q{k}");
+        }
+        for k in 0..12 {
+            let _ = write!(s, ",ref_q{k}");
+        }
+        for c in robots::Channel::ALL {
+            let _ = write!(s, ",ref_{}", c.name());
+        }
+        s.push_str(",raise_l,raise_r,closure_l,closure_r,arm_force_l,arm_force_r,max_sensor,hand_distance_m\n");
+        let g = &r.signals;
+        for (i, t) in r.ticks.iter().enumerate() {
+            let p = &t.phase;
+            let _ = write!(s, "{},{},{},{},{}", t.t_s, p.phase, p.phase_std, p.velocity, p.velocity_std);
+            for v in t.q.iter().chain(&t.reference_q).chain(&t.reference_force) {
+                let _ = write!(s, ",{v}");
+            }
+            if i < g.t_s.len() {
+                let _ = write!(
+                    s,
+                    ",{},{},{},{},{},{},{},{}",
+                    g.raise[i][0],
+                    g.raise[i][1],
+                    g.closure[i][0],
+                    g.closure[i][1],
+                    g.arm_force[i][0],
+                    g.arm_force[i][1],
+                    g.max_sensor[i],
+                    g.hand_distance[i]
+                );
+            }
+            s.push('\n');
+        }
+        let f = dir.join(format!(
+            "{:03}_{}_{}.csv",
+            r.record.index, r.record.partner, r.record.behaviour
+        ));
+        crate::io::write_atomic(&f, s.as_bytes())?;
+        files.push(f);
+    }
+    Ok(files)
+}

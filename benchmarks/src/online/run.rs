@@ -1,0 +1,310 @@
+//! Running the trials: the paper protocol's list, the population list, one closed-loop
+//! episode per trial (in parallel, each a pure function of its seed), and the
+//! per-trial record.
+
+use bip::PhaseEstimate;
+use robots::RobotModel;
+use serde::{Deserialize, Serialize};
+use sim::episode::{EpisodeConfig, run_with_controller, stream};
+use sim::partner::{Behaviour, TrialPlan};
+
+use super::config::OnlineConfig;
+use super::controller::{BipController, LoopMap, Tick};
+use super::criteria::{Criterion, Geometry, Signals, judge};
+use super::partners::OnlinePartner;
+use super::train::Trained;
+use crate::error::{Error, Result};
+use crate::offline::derive_seed;
+
+/// Random-stream purposes (from the master seed).
+pub(crate) const STREAM_TRAIN: u64 = 0x4f4e_5452; // "ONTR"
+pub(crate) const STREAM_TRIAL: u64 = 0x4f4e_5449; // "ONTI"
+pub(crate) const STREAM_FILTER: u64 = 0x4f4e_4649; // "ONFI"
+pub(crate) const STREAM_POPULATION: u64 = 0x4f4e_504f; // "ONPO"
+
+/// Which list a trial belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrialSet {
+    /// The paper's 3-partner protocol.
+    Protocol,
+    /// Population mode.
+    Population,
+}
+
+/// One planned trial.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannedTrial {
+    /// Position in the run (seeds derive from it).
+    pub index: usize,
+    /// Protocol or population.
+    pub set: TrialSet,
+    /// Index into the partner list of its set.
+    pub partner: usize,
+    /// What the partner does.
+    pub behaviour: Behaviour,
+}
+
+/// The paper protocol per partner: long hugs, short hugs, then each edge case.
+pub fn protocol_trials(cfg: &OnlineConfig, partners: usize) -> Vec<PlannedTrial> {
+    let mut out = Vec::new();
+    for p in 0..partners {
+        let mut add = |b: Behaviour, n: usize| {
+            for _ in 0..n {
+                out.push(PlannedTrial {
+                    index: 0,
+                    set: TrialSet::Protocol,
+                    partner: p,
+                    behaviour: b,
+                });
+            }
+        };
+        add(Behaviour::StandardHugLong, cfg.long_hugs);
+        add(Behaviour::StandardHugShort, cfg.short_hugs);
+        for b in Behaviour::EDGE_CASES {
+            add(b, cfg.edge_trials);
+        }
+    }
+    for (i, t) in out.iter_mut().enumerate() {
+        t.index = i;
+    }
+    out
+}
+
+/// Population mode: one standard hug per partner, long and short alternating.
+pub fn population_trials(first_index: usize, partners: usize) -> Vec<PlannedTrial> {
+    (0..partners)
+        .map(|p| PlannedTrial {
+            index: first_index + p,
+            set: TrialSet::Population,
+            partner: p,
+            behaviour: if p % 2 == 0 {
+                Behaviour::StandardHugShort
+            } else {
+                Behaviour::StandardHugLong
+            },
+        })
+        .collect()
+}
+
+/// Inferred (reference) against realised (measured) force of one arm, over the frames
+/// in which the model asked that arm for force (mean reference over its 4 channels
+/// above the retargeter's dead band). Realised channel force = the largest reading of
+/// the channel's pads (what the retargeter matches); arm value = mean over channels.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmGap {
+    /// Frames with a force demand.
+    pub frames: usize,
+    /// Mean inferred force (raw).
+    pub inferred_raw: f64,
+    /// Mean realised force (raw).
+    pub realised_raw: f64,
+    /// Mean of inferred − realised (raw).
+    pub gap_raw: f64,
+    /// Mean |inferred − realised| (raw).
+    pub abs_gap_raw: f64,
+}
+
+/// The per-trial record written to `online.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrialRecord {
+    /// Position in the run.
+    pub index: usize,
+    /// Protocol or population.
+    pub set: TrialSet,
+    /// Partner name.
+    pub partner: String,
+    /// Partner seen in training.
+    pub seen: bool,
+    /// Behaviour (snake_case).
+    pub behaviour: String,
+    /// Episode seed.
+    pub seed: u64,
+    /// All criteria pass.
+    pub success: bool,
+    /// Names of the failed criteria.
+    pub failed: Vec<String>,
+    /// Every criterion: measured value, threshold, verdict.
+    pub criteria: std::collections::BTreeMap<String, Criterion>,
+    /// Largest raw reading of any sensor.
+    pub max_force_raw: f64,
+    /// Largest reference force the model asked (raw).
+    pub max_reference_raw: f64,
+    /// Partner release cue → robot release (s).
+    pub release_delay_s: Option<f64>,
+    /// Partner arm raise → robot arms raised (s).
+    pub raise_delay_s: Option<f64>,
+    /// Simulated duration (s).
+    pub duration_s: f64,
+    /// Cut at the configured maximum length.
+    pub timed_out: bool,
+    /// Phase estimate at the end.
+    pub final_phase: f64,
+    /// Frames whose filter update failed numerically.
+    pub filter_failures: usize,
+    /// Inferred vs realised force, left and right arm.
+    pub force_gap: [ArmGap; 2],
+    /// Partner stature (m) and its percentile within the partner's sex.
+    pub stature_m: f64,
+    /// See `stature_m`.
+    pub stature_percentile: f64,
+    /// What the robot did, in words.
+    pub outcome: String,
+}
+
+/// A trial with its traces (for the figures).
+#[derive(Debug, Clone)]
+pub struct TrialRun {
+    /// The record.
+    pub record: TrialRecord,
+    /// Controller ticks.
+    pub ticks: Vec<Tick>,
+    /// Physical signals.
+    pub signals: Signals,
+    /// Raw sensor readings per frame.
+    pub sensors: Vec<[u8; robots::SENSOR_COUNT]>,
+    /// Partner's right-shoulder image y (pixels, NaN when missed) per frame: the
+    /// distance cue of the paper's Fig. 7.
+    pub shoulder_px: Vec<f64>,
+    /// Partner ground truth.
+    pub truth: sim::partner::GroundTruth,
+}
+
+/// Everything a trial needs that is shared by all trials.
+pub struct TrialContext<'a> {
+    pub robot: &'a RobotModel,
+    pub trained: &'a Trained,
+    pub map: &'a LoopMap,
+    pub geometry: &'a Geometry,
+    pub cfg: &'a OnlineConfig,
+    pub episode: &'a EpisodeConfig,
+    pub seed: u64,
+}
+
+fn arm_gaps(geo: &Geometry, ticks: &[Tick], sensors: &[[u8; robots::SENSOR_COUNT]], dead_band: f64) -> [ArmGap; 2] {
+    std::array::from_fn(|a| {
+        let mut g = ArmGap::default();
+        for (tick, raw) in ticks.iter().zip(sensors) {
+            let inferred: f64 = (0..4).map(|k| tick.reference_force[4 * a + k]).sum::<f64>() / 4.0;
+            if inferred <= dead_band {
+                continue;
+            }
+            let realised: f64 = (0..4)
+                .map(|k| {
+                    geo.channel_pads(4 * a + k)
+                        .iter()
+                        .map(|&p| f64::from(raw[p]))
+                        .fold(0.0, f64::max)
+                })
+                .sum::<f64>()
+                / 4.0;
+            g.frames += 1;
+            g.inferred_raw += inferred;
+            g.realised_raw += realised;
+            g.gap_raw += inferred - realised;
+            g.abs_gap_raw += (inferred - realised).abs();
+        }
+        if g.frames > 0 {
+            let n = g.frames as f64;
+            g.inferred_raw /= n;
+            g.realised_raw /= n;
+            g.gap_raw /= n;
+            g.abs_gap_raw /= n;
+        }
+        g
+    })
+}
+
+/// Runs one trial in closed loop and judges it.
+pub fn run_trial(ctx: &TrialContext<'_>, plan: &PlannedTrial, partner: &OnlinePartner) -> Result<TrialRun> {
+    let seed = derive_seed(ctx.seed, STREAM_TRIAL, plan.index as u64);
+    let fseed = derive_seed(ctx.seed, STREAM_FILTER, plan.index as u64);
+    let mut ctrl = BipController::new(
+        &ctx.trained.model,
+        ctx.map.clone(),
+        ctx.cfg.lookahead,
+        ctx.cfg.finish_phase,
+        fseed,
+    );
+    let spec = &partner.spec;
+    let out = run_with_controller(ctx.robot, spec, plan.behaviour, ctx.episode, seed, &mut ctrl).map_err(|e| {
+        Error::arg(
+            format!("trial {} ({}, {})", plan.index, spec.name, plan.behaviour),
+            e.to_string(),
+        )
+    })?;
+    let ticks = ctrl.into_trace();
+    let signals = Signals::new(ctx.geometry, &out, &ticks);
+    let plan_drawn = TrialPlan::draw(
+        &spec.habits,
+        plan.behaviour,
+        sim::episode::derive_seed(seed, stream::PARTNER_TRIAL),
+    );
+    let truth = out.events.partner;
+    let v = judge(
+        &ctx.cfg.criteria,
+        plan.behaviour,
+        &truth,
+        plan_drawn.pause_s,
+        &signals,
+        out.summary.timed_out,
+    );
+    let failed: Vec<String> = v
+        .criteria
+        .iter()
+        .filter(|(_, c)| !c.pass)
+        .map(|(k, _)| k.clone())
+        .collect();
+    let last: PhaseEstimate = ticks.last().map_or(
+        PhaseEstimate {
+            phase: 0.0,
+            phase_std: 0.0,
+            velocity: 0.0,
+            velocity_std: 0.0,
+        },
+        |t| t.phase,
+    );
+    let force_gap = arm_gaps(ctx.geometry, &ticks, &out.sensors, ctx.episode.retarget.dead_band_raw);
+    let record = TrialRecord {
+        index: plan.index,
+        set: plan.set,
+        partner: spec.name.clone(),
+        seen: partner.seen,
+        behaviour: plan.behaviour.as_str().into(),
+        seed,
+        success: v.success(),
+        failed,
+        criteria: v.criteria.clone(),
+        max_force_raw: v.max_force_raw,
+        max_reference_raw: v.max_reference_raw,
+        release_delay_s: v.release_delay_s,
+        raise_delay_s: v.raise_delay_s,
+        duration_s: out.summary.duration_s,
+        timed_out: out.summary.timed_out,
+        final_phase: last.phase,
+        filter_failures: ticks.iter().filter(|t| t.update_failed).count(),
+        force_gap,
+        stature_m: spec.body.stature_m,
+        stature_percentile: spec.body.stature_percentile(),
+        outcome: v.outcome.clone(),
+    };
+    let shoulder_px = (0..out.pose.len())
+        .map(|i| {
+            if out.pose_conf[i][1] > 0.0 {
+                out.pose[i][3]
+            } else {
+                f64::NAN
+            }
+        })
+        .collect();
+    Ok(TrialRun {
+        record,
+        ticks,
+        signals,
+        sensors: out.sensors,
+        shoulder_px,
+        truth,
+    })
+}

@@ -1,0 +1,277 @@
+//! The retargeting controller in the physics world: the robot embraces a rigid
+//! vertical cylinder of 0.25, 0.35 or 0.45 m diameter standing in front of its chest,
+//! and must bring its 8 channel forces to a reference step, then release.
+//!
+//! Protocol (one run per diameter, control at 30 Hz, physics at 240 Hz, the default
+//! sim, sensor and controller configurations, sensor noise seeded):
+//! - The robot starts in an open embrace (see [`embrace_q`]), which is also the
+//!   reference motion throughout; no pad touches the cylinder there.
+//! - 0–`QUIET_S`: reference force 0 on every channel.
+//! - `QUIET_S`–`RELEASE_AT_S`: reference `REFERENCE_RAW` on all 8 channels (a step).
+//! - `RELEASE_AT_S`–`END_S`: reference 0 again (release).
+//!
+//! Oracles:
+//! - Every channel either settles — stays within the band max(10 % of the reference,
+//!   3 raw) from at most `SETTLE_LIMIT_S` after the step until the release, with a
+//!   steady-state error (mean over the last second before release) inside the band —
+//!   or is reported infeasible by the controller on at least 90 % of the ticks of that
+//!   last second. Channels reported infeasible must really be short of the reference.
+//! - Both hands and both distal forearms (the parts that wrap around the cylinder)
+//!   settle on every diameter.
+//! - Release: every channel reads < 2 raw within `RELEASE_LIMIT_S` of the release and
+//!   stays there.
+//! - No sensor saturates (255) at any time.
+//!
+//! The measured settling times, errors and infeasible channels are printed (run with
+//! `--nocapture`) and reported in the retarget notes.
+
+use nalgebra::Isometry3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rapier3d::prelude::*;
+use retarget::{RetargetConfig, Retargeter, SENSOR_COUNT, TickInput};
+use robots::{Channel, RobotModel, Side, mirror_arm_q};
+use sim::conventions::{SAMPLE_DT, SUBSTEPS, prop_groups};
+use sim::convert::iso_to_rapier;
+use sim::robot::{RobotWorld, SimConfig};
+use sim::sensor::{SensorConfig, SensorModel};
+
+/// Reference force of the step (raw counts; 0.3 N/count → 15 N).
+const REFERENCE_RAW: f64 = 50.0;
+/// Quiet period before the step (s).
+const QUIET_S: f64 = 0.5;
+/// Release time (s).
+const RELEASE_AT_S: f64 = 4.0;
+/// End of the run (s).
+const END_S: f64 = 5.5;
+/// Documented settling time after the step (s).
+const SETTLE_LIMIT_S: f64 = 2.0;
+/// Documented release time (s).
+const RELEASE_LIMIT_S: f64 = 1.0;
+/// Elbow opening of the reference embrace relative to `robots::EMBRACE_LEFT` (rad).
+const ELBOW_OPEN_RAD: f64 = 0.3;
+/// Gap between the chest pads' surface and the cylinder (m).
+const CHEST_GAP_M: f64 = 0.03;
+
+/// Reference posture: `robots::EMBRACE_LEFT` (mirrored for the right arm) with the
+/// elbow (j4) opened by `ELBOW_OPEN_RAD`, so the hands stay clear of each other and
+/// no pad touches even the largest cylinder: the controller has to wrap in.
+fn embrace_q(model: &RobotModel) -> Vec<f64> {
+    let mut left = robots::EMBRACE_LEFT;
+    left[3] += ELBOW_OPEN_RAD;
+    let right = mirror_arm_q(&left);
+    let mut q = model.rest_q();
+    for i in 0..7 {
+        q[model.arm_dofs(Side::Left)[i]] = left[i];
+        q[model.arm_dofs(Side::Right)[i]] = right[i];
+    }
+    q
+}
+
+/// A heavy dynamic cylinder (capsule with its straight part spanning 0.3–1.5 m height)
+/// welded to a fixed anchor, axis vertical, its front face `CHEST_GAP_M` in front of
+/// the chest pads. Dynamic, so pads on the fixed torso would also get impulses.
+fn add_cylinder(world: &mut RobotWorld, model: &RobotModel, diameter: f64) {
+    let chest_front = model
+        .sensors()
+        .iter()
+        .filter(|s| model.groups()[s.group].starts_with("chest"))
+        .map(|s| (s.pose * nalgebra::Point3::new(0.0, 0.0, s.half_extents.z)).x)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let radius = diameter / 2.0;
+    let centre = Isometry3::translation(chest_front + CHEST_GAP_M + radius, 0.0, 0.9);
+    let physics = &mut world.physics;
+    let anchor = physics
+        .bodies
+        .insert(RigidBodyBuilder::fixed().pose(iso_to_rapier(&centre)).build());
+    let body = physics.bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .pose(iso_to_rapier(&centre))
+            .gravity_scale(0.0)
+            .build(),
+    );
+    let collider = ColliderBuilder::capsule_z(0.6, radius as f32)
+        .mass(200.0)
+        .friction(0.8)
+        .collision_groups(prop_groups())
+        .build();
+    physics
+        .colliders
+        .insert_with_parent(collider, body, &mut physics.bodies);
+    physics
+        .impulse_joints
+        .insert(anchor, body, FixedJointBuilder::new(), true);
+}
+
+/// One control tick's record.
+struct Sample {
+    t: f64,
+    channel: [f64; 8],
+    infeasible: [f64; 8],
+    max_raw: f64,
+}
+
+fn run(diameter: f64) -> Vec<Sample> {
+    let model = RobotModel::builtin().expect("model");
+    let q0 = embrace_q(&model);
+    let mut world = RobotWorld::with_q(&model, &SimConfig::default(), &q0).expect("world");
+    add_cylinder(&mut world, &model, diameter);
+    let mut sensors = SensorModel::new(&model, &SensorConfig::default()).expect("sensors");
+    let mut rng = ChaCha8Rng::seed_from_u64(0x5e7a_0000 + (diameter * 1000.0) as u64);
+    let mut ctl = Retargeter::new(&model, RetargetConfig::default()).expect("controller");
+    let mut reference_q = [0.0; 12];
+    for (k, &d) in model.commanded_dofs().iter().enumerate() {
+        reference_q[k] = q0[d];
+    }
+    let ticks = (END_S / SAMPLE_DT).round() as usize;
+    let mut out = Vec::with_capacity(ticks);
+    for tick in 0..ticks {
+        for _ in 0..SUBSTEPS {
+            world.step();
+        }
+        let t = (tick + 1) as f64 * SAMPLE_DT;
+        let q = world.q();
+        let forces = world.take_mean_pad_forces();
+        let raw = sensors.read(&forces, &q, &mut rng).expect("read");
+        let mut measured = [0.0; SENSOR_COUNT];
+        for (m, r) in measured.iter_mut().zip(raw) {
+            *m = r as f64;
+        }
+        let reference = if (QUIET_S..RELEASE_AT_S).contains(&t) {
+            REFERENCE_RAW
+        } else {
+            0.0
+        };
+        let input = TickInput {
+            dt: SAMPLE_DT,
+            reference_q,
+            reference_force: [reference; 8],
+            measured,
+            q,
+        };
+        let qq = input.q.clone();
+        let o = ctl.tick(&input).expect("tick");
+        if std::env::var("RT_DEBUG").is_ok() && tick % 6 == 0 {
+            let cd = model.commanded_dofs();
+            eprintln!("t={t:.2} off={:.3?} lag={:.3?} ch={:?} inf={:?} mode={:?}", &ctl.offsets()[..6], (0..6).map(|k| o.targets[k]-qq[cd[k]]).collect::<Vec<_>>(), o.channel_force, o.infeasible, o.mode);
+        }
+        world.set_targets(&o.targets).expect("targets");
+        out.push(Sample {
+            t,
+            channel: o.channel_force,
+            infeasible: o.infeasible,
+            max_raw: measured.iter().copied().fold(0.0, f64::max),
+        });
+    }
+    out
+}
+
+struct ChannelResult {
+    settle_s: Option<f64>,
+    steady_error: f64,
+    infeasible_share: f64,
+    mean_shortfall: f64,
+}
+
+fn analyse(trace: &[Sample], c: usize) -> ChannelResult {
+    let band = (0.1 * REFERENCE_RAW).max(3.0);
+    let hold: Vec<&Sample> = trace
+        .iter()
+        .filter(|s| s.t >= QUIET_S && s.t < RELEASE_AT_S)
+        .collect();
+    // Settling: first time after which the reading stays in the band until release.
+    let mut settle_s = None;
+    for (i, s) in hold.iter().enumerate() {
+        if hold[i..]
+            .iter()
+            .all(|x| (x.channel[c] - REFERENCE_RAW).abs() <= band)
+        {
+            settle_s = Some(s.t - QUIET_S);
+            break;
+        }
+    }
+    let last: Vec<&&Sample> = hold.iter().filter(|s| s.t >= RELEASE_AT_S - 1.0).collect();
+    let n = last.len() as f64;
+    let mean = last.iter().map(|s| s.channel[c]).sum::<f64>() / n;
+    let infeasible_share = last.iter().filter(|s| s.infeasible[c] > 0.0).count() as f64 / n;
+    let mean_shortfall = last
+        .iter()
+        .map(|s| REFERENCE_RAW - s.channel[c])
+        .sum::<f64>()
+        / n;
+    ChannelResult {
+        settle_s,
+        steady_error: (mean - REFERENCE_RAW).abs(),
+        infeasible_share,
+        mean_shortfall,
+    }
+}
+
+fn check(diameter: f64) {
+    let trace = run(diameter);
+    let band = (0.1 * REFERENCE_RAW).max(3.0);
+    println!("cylinder {diameter} m: reference {REFERENCE_RAW} raw, band ±{band}");
+    let mut failures = Vec::new();
+    // Precondition: following the embrace without reference force reads (almost)
+    // nothing, so any later force is the controller's doing.
+    for s in trace.iter().filter(|s| s.t < QUIET_S) {
+        if s.channel.iter().any(|&f| f >= 3.0) {
+            failures.push(format!("t = {:.2} s before the step: {:?}", s.t, s.channel));
+        }
+    }
+    for (c, ch) in Channel::ALL.iter().enumerate() {
+        let r = analyse(&trace, c);
+        let settled = r.settle_s.is_some_and(|t| t <= SETTLE_LIMIT_S) && r.steady_error <= band;
+        let reported = r.infeasible_share >= 0.9;
+        println!(
+            "  {:<24} settle {:>6} s  steady error {:>6.2} raw  infeasible on {:>3.0} % of last-second ticks (mean shortfall {:.1} raw)",
+            ch.name(),
+            r.settle_s.map_or("never".to_string(), |t| format!("{t:.2}")),
+            r.steady_error,
+            100.0 * r.infeasible_share,
+            r.mean_shortfall,
+        );
+        if !(settled || reported) {
+            failures.push(format!("{}: neither settled nor reported infeasible", ch.name()));
+        }
+        if reported && r.mean_shortfall <= band {
+            failures.push(format!("{}: reported infeasible but within the band", ch.name()));
+        }
+        if matches!(ch.part, robots::ArmPart::Hand | robots::ArmPart::ForearmDistal) && !settled {
+            failures.push(format!("{}: a wrapping part did not settle", ch.name()));
+        }
+    }
+    // Release.
+    let after: Vec<&Sample> = trace.iter().filter(|s| s.t >= RELEASE_AT_S).collect();
+    let released_at = (0..after.len())
+        .find(|&i| after[i..].iter().all(|s| s.channel.iter().all(|&f| f < 2.0)))
+        .map(|i| after[i].t - RELEASE_AT_S);
+    println!(
+        "  release: all channels < 2 raw after {}",
+        released_at.map_or("never".to_string(), |t| format!("{t:.2} s"))
+    );
+    if released_at.is_none_or(|t| t > RELEASE_LIMIT_S) {
+        failures.push(format!("release took {released_at:?} s"));
+    }
+    let max_raw = trace.iter().map(|s| s.max_raw).fold(0.0, f64::max);
+    println!("  max single-sensor reading {max_raw} raw");
+    if max_raw >= 255.0 {
+        failures.push("a sensor saturated".into());
+    }
+    assert!(failures.is_empty(), "cylinder {diameter} m: {failures:#?}");
+}
+
+#[test]
+fn cylinder_0_25_m() {
+    check(0.25);
+}
+
+#[test]
+fn cylinder_0_35_m() {
+    check(0.35);
+}
+
+#[test]
+fn cylinder_0_45_m() {
+    check(0.45);
+}
