@@ -165,31 +165,52 @@ pub fn calibrate_sensors(
     which: &[usize],
 ) -> Result<CalibrationReport> {
     cfg.validate()?;
-    let mut sensors = Vec::with_capacity(which.len());
-    for &i in which {
-        if i >= model.sensors().len() {
-            return Err(Error::Invalid {
-                field: "sensor index".into(),
-                reason: format!("{i} out of range"),
-            });
-        }
-        sensors.push(press_one(model, cfg, i)?);
+    let sensors = which
+        .iter()
+        .map(|&i| calibrate_one(model, cfg, i))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(report(model, cfg, sensors))
+}
+
+/// Press one sensor (index into the model's sensors) through the ladder. Each press
+/// runs in its own world with its own noise stream, so presses can run in parallel
+/// and be assembled with [`report`] in any grouping with identical results.
+pub fn calibrate_one(
+    model: &RobotModel,
+    cfg: &CalibrationConfig,
+    i: usize,
+) -> Result<SensorCalibration> {
+    if i >= model.sensors().len() {
+        return Err(Error::Invalid {
+            field: "sensor index".into(),
+            reason: format!("{i} out of range"),
+        });
     }
-    let top = cfg.forces_n.len() - 1;
+    cfg.validate()?;
+    press_one(model, cfg, i)
+}
+
+/// The report of finished presses (in the given order): dead sensors and the largest
+/// crosstalk.
+pub fn report(
+    model: &RobotModel,
+    cfg: &CalibrationConfig,
+    sensors: Vec<SensorCalibration>,
+) -> CalibrationReport {
     let dead = sensors
         .iter()
-        .filter(|s| s.response[top].raw <= cfg.dead_max_raw)
+        .filter(|s| s.response.last().is_none_or(|r| r.raw <= cfg.dead_max_raw))
         .map(|s| s.name.clone())
         .collect();
     let crosstalk_max = sensors.iter().map(|s| s.crosstalk).fold(0.0, f64::max);
-    Ok(CalibrationReport {
+    CalibrationReport {
         count: model.sensors().len(),
         groups: model.groups().len(),
         sensors,
         dead,
         crosstalk_max,
         gain_n_per_count: cfg.sensor.gain_n_per_count,
-    })
+    }
 }
 
 fn press_one(model: &RobotModel, cfg: &CalibrationConfig, i: usize) -> Result<SensorCalibration> {
