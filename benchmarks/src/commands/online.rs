@@ -40,6 +40,30 @@ pub struct Args {
     /// Also write one CSV of per-frame signals per trial into OUT/traces/
     #[arg(long)]
     pub traces: bool,
+    /// Run the protocol once per named perception fault (repeatable; `all` = every
+    /// preset: none, dead_left_hand, dead_back, stuck_chest, stuck_left_upper_arm,
+    /// occlusion_1s, occlusion_3s) into OUT/faults/NAME/, with OUT/faults.json and
+    /// OUT/faults.md comparing the success rates
+    #[arg(long, value_name = "NAME")]
+    pub fault: Vec<String>,
+}
+
+/// The `(name, faults)` list of `--fault` (`all` expands to every preset).
+pub fn fault_list(names: &[String]) -> anyhow::Result<Vec<(String, online::Faults)>> {
+    let mut out: Vec<(String, online::Faults)> = Vec::new();
+    for n in names {
+        let expanded: Vec<&str> = if n == "all" {
+            online::Faults::PRESETS.to_vec()
+        } else {
+            vec![n.as_str()]
+        };
+        for e in expanded {
+            if !out.iter().any(|(k, _)| k == e) {
+                out.push((e.to_string(), online::Faults::preset(e)?));
+            }
+        }
+    }
+    Ok(out)
 }
 
 /// The `[online]` config section with the command-line overrides applied.
@@ -86,19 +110,87 @@ pub fn online(
     let list = online::protocol_partners(data_dir, partners, &trained_on, cfg.novel_partners)?;
     let pool = common.pool()?;
     let bar = common.progress("online trials");
-    let run = online::run_online(&ds, trained, list, population, cfg, common.seed(), &pool, &bar)?;
+    let run = online::run_online(
+        &ds,
+        trained,
+        list,
+        population,
+        cfg,
+        common.seed(),
+        &pool,
+        &bar,
+    )?;
     if let Some(p) = save_model {
         run.trained
             .model
-            .save(p).map_err(|e| crate::Error::invalid(p, "model", e.to_string()))?;
+            .save(p)
+            .map_err(|e| crate::Error::invalid(p, "model", e.to_string()))?;
     }
     online::write_outputs(&run, out)?;
     Ok(run)
 }
 
+/// `--fault`: the protocol under each fault.
+fn run_faults(args: &Args, common: &Common, cfg: &OnlineConfig) -> anyhow::Result<()> {
+    let list = fault_list(&args.fault)?;
+    let ds = crate::dataset::load_dataset(&args.data)?;
+    let variant = online::parse_variant(&cfg.variant)?;
+    let trained = match &args.model {
+        Some(p) => online::train::load(p, &ds, variant)?,
+        None => online::train(
+            &ds,
+            variant,
+            &cfg.bip,
+            crate::offline::derive_seed(common.seed(), online::run::STREAM_TRAIN, 0),
+        )?,
+    };
+    let partners = online::protocol_partners(
+        &args.data,
+        args.partners.as_deref(),
+        &trained.participants,
+        cfg.novel_partners,
+    )?;
+    let pool = common.pool()?;
+    let bar = common.progress("online trials under faults");
+    let rep = online::run_faults(
+        &ds,
+        Some(trained),
+        partners,
+        args.population.unwrap_or(0),
+        cfg,
+        &list,
+        common.seed(),
+        &pool,
+        &bar,
+        &args.out,
+    )?;
+    for f in &rep.faults {
+        common.say(&format!(
+            "fault {}: success {}/{} (seen {}/{}, novel {}/{}); largest true reading {:.0} raw; {} non-finite frames",
+            f.name,
+            f.overall.successes,
+            f.overall.trials,
+            f.seen.successes,
+            f.seen.trials,
+            f.novel.successes,
+            f.novel.trials,
+            f.max_sensor_raw,
+            f.nonfinite_frames
+        ));
+    }
+    common.say(&format!(
+        "wrote {}",
+        args.out.join(online::FAULTS_MD).display()
+    ));
+    Ok(())
+}
+
 /// Runs the command.
 pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
     let cfg = config(args, common)?;
+    if !args.fault.is_empty() {
+        return run_faults(args, common, &cfg);
+    }
     let run = online(
         &args.data,
         &args.out,

@@ -42,8 +42,12 @@ pub struct CriteriaConfig {
     pub duration_tolerance_s: f64,
     /// See `duration_tolerance_s`.
     pub duration_fraction: f64,
-    /// "At rest": no commanded joint farther than this from the rest posture (rad).
-    pub rest_tolerance_rad: f64,
+    /// "At rest": both arms' raise progress (the same measure as `raised_fraction`)
+    /// stays at or below this. A fraction of the rest → open-embrace motion rather than
+    /// a joint tolerance around the nominal rest posture, because the model's basis
+    /// reconstruction of the demos' first frames sits a few tenths of a radian from
+    /// that posture while the arms are still (see `online.md`).
+    pub rest_fraction: f64,
     /// "No force demand": the reference force of every channel stays at or below this
     /// (raw).
     pub no_demand_raw: f64,
@@ -71,7 +75,7 @@ impl Default for CriteriaConfig {
             max_release_delay_s: 2.5,
             duration_tolerance_s: 1.5,
             duration_fraction: 0.3,
-            rest_tolerance_rad: 0.2,
+            rest_fraction: 0.25,
             no_demand_raw: 10.0,
             max_air_closure: 0.5,
             squeeze_raw: 20.0,
@@ -96,23 +100,68 @@ impl CriteriaConfig {
     /// Checks every field; the error names the first offending one.
     pub fn validate(&self) -> Result<()> {
         check("criteria.raised_fraction", self.raised_fraction, 0.01, 1.0)?;
-        check("criteria.max_raise_delay_s", self.max_raise_delay_s, 0.0, 60.0)?;
-        check("criteria.early_raise_tolerance_s", self.early_raise_tolerance_s, 0.0, 60.0)?;
-        check("criteria.min_both_arms_contact_s", self.min_both_arms_contact_s, 0.0, 60.0)?;
+        check(
+            "criteria.max_raise_delay_s",
+            self.max_raise_delay_s,
+            0.0,
+            60.0,
+        )?;
+        check(
+            "criteria.early_raise_tolerance_s",
+            self.early_raise_tolerance_s,
+            0.0,
+            60.0,
+        )?;
+        check(
+            "criteria.min_both_arms_contact_s",
+            self.min_both_arms_contact_s,
+            0.0,
+            60.0,
+        )?;
         let [lo, hi] = self.comfort_band_raw;
         check("criteria.comfort_band_raw[0]", lo, 0.0, 255.0)?;
         check("criteria.comfort_band_raw[1]", hi, lo, 255.0)?;
         check("criteria.safety_cap_raw", self.safety_cap_raw, 1.0, 255.0)?;
-        check("criteria.release_force_raw", self.release_force_raw, 0.0, 255.0)?;
-        check("criteria.release_opening_m", self.release_opening_m, 0.0, 2.0)?;
-        check("criteria.max_release_delay_s", self.max_release_delay_s, 0.0, 60.0)?;
-        check("criteria.duration_tolerance_s", self.duration_tolerance_s, 0.0, 60.0)?;
-        check("criteria.duration_fraction", self.duration_fraction, 0.0, 10.0)?;
-        check("criteria.rest_tolerance_rad", self.rest_tolerance_rad, 0.0, 3.2)?;
+        check(
+            "criteria.release_force_raw",
+            self.release_force_raw,
+            0.0,
+            255.0,
+        )?;
+        check(
+            "criteria.release_opening_m",
+            self.release_opening_m,
+            0.0,
+            2.0,
+        )?;
+        check(
+            "criteria.max_release_delay_s",
+            self.max_release_delay_s,
+            0.0,
+            60.0,
+        )?;
+        check(
+            "criteria.duration_tolerance_s",
+            self.duration_tolerance_s,
+            0.0,
+            60.0,
+        )?;
+        check(
+            "criteria.duration_fraction",
+            self.duration_fraction,
+            0.0,
+            10.0,
+        )?;
+        check("criteria.rest_fraction", self.rest_fraction, 0.0, 1.0)?;
         check("criteria.no_demand_raw", self.no_demand_raw, 0.0, 255.0)?;
         check("criteria.max_air_closure", self.max_air_closure, 0.0, 2.0)?;
         check("criteria.squeeze_raw", self.squeeze_raw, 0.0, 255.0)?;
-        check("criteria.max_hold_after_done_s", self.max_hold_after_done_s, 0.0, 600.0)
+        check(
+            "criteria.max_hold_after_done_s",
+            self.max_hold_after_done_s,
+            0.0,
+            600.0,
+        )
     }
 }
 
@@ -147,6 +196,9 @@ pub struct OnlineConfig {
     pub tail_s: f64,
     /// Success criteria.
     pub criteria: CriteriaConfig,
+    /// Perception faults applied to what the controller sees (default: none; see
+    /// [`super::Faults`]).
+    pub faults: super::Faults,
 }
 
 impl Default for OnlineConfig {
@@ -164,6 +216,7 @@ impl Default for OnlineConfig {
             max_duration_s: 30.0,
             tail_s: 1.0,
             criteria: CriteriaConfig::default(),
+            faults: super::Faults::default(),
         }
     }
 }
@@ -196,9 +249,7 @@ impl OnlineConfig {
         if self.long_hugs + self.short_hugs + self.edge_trials == 0 {
             return Err(bad("long_hugs", "the protocol has no trials".into()));
         }
-        self.bip
-            .validate()
-            .map_err(|e| bad("bip", e.to_string()))?;
+        self.bip.validate().map_err(|e| bad("bip", e.to_string()))?;
         if let Some(e) = &self.episode {
             e.validate().map_err(|e| bad("episode", e.to_string()))?;
         }

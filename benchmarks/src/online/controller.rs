@@ -7,11 +7,18 @@
 //! φ̂ + look-ahead gives 12 reference joints and 8 reference channel forces. The episode
 //! runner passes them through `retarget::Retargeter` to the motors, as it does for the
 //! scripted operator.
+//!
+//! Perception faults ([`super::Faults`]) are applied to the observation before the
+//! filter sees it. A prediction that is not finite is never sent: the controller holds
+//! its previous command (the rest posture and no force on the first frame) and the
+//! trace marks the frame, so that the `filter_finite` criterion can fail the trial
+//! instead of the run aborting.
 
 use bip::{Filter, Model, PhaseEstimate};
 use robots::{Channel, RobotModel, SENSOR_COUNT};
 use sim::episode::{Command, Controller, FrameObs};
 
+use super::faults::FaultMask;
 use super::train::Trained;
 use crate::dataset::{JOINT_DOFS, OPERATOR_DOFS, POSE_DOFS, SENSOR_DOFS};
 use crate::error::{Error, Result};
@@ -31,6 +38,8 @@ pub struct Tick {
     pub reference_force: [f64; 8],
     /// Whether the filter rejected this frame's update (numerical failure).
     pub update_failed: bool,
+    /// Whether the prediction was not finite (the previous command was held).
+    pub nonfinite: bool,
 }
 
 /// Index maps from the robot's frame observation to the model's raw layout and from
@@ -45,6 +54,8 @@ pub struct LoopMap {
     channel_dof: [usize; 8],
     /// Commanded model dofs (for the measured joints).
     commanded: [usize; 12],
+    /// Rest posture of the commanded joints (the fallback command).
+    rest_q: [f64; 12],
     raw_width: usize,
 }
 
@@ -92,11 +103,16 @@ impl LoopMap {
         if channel_dof.contains(&usize::MAX) {
             return Err(err("the dataset lacks some operator channels".into()));
         }
+        let commanded = robot.commanded_dofs();
+        let rest = robot.rest_q();
+        let rest_q: [f64; 12] =
+            std::array::from_fn(|k| rest.get(commanded[k]).copied().unwrap_or(0.0));
         Ok(LoopMap {
             sensor_col,
             joint_dof,
             channel_dof,
-            commanded: robot.commanded_dofs(),
+            commanded,
+            rest_q,
             raw_width: trained.model.raw_layout().len(),
         })
     }
@@ -109,7 +125,9 @@ pub struct BipController {
     map: LoopMap,
     lookahead: f64,
     finish_phase: f64,
+    faults: FaultMask,
     row: Vec<f64>,
+    last: Option<Command>,
     trace: Vec<Tick>,
 }
 
@@ -123,9 +141,17 @@ impl BipController {
             map,
             lookahead,
             finish_phase,
+            faults: FaultMask::none(),
             row,
+            last: None,
             trace: Vec::new(),
         }
+    }
+
+    /// The same controller seeing its inputs through `faults`.
+    pub fn with_faults(mut self, faults: FaultMask) -> Self {
+        self.faults = faults;
+        self
     }
 
     /// Everything seen and sent so far, one entry per frame.
@@ -141,45 +167,53 @@ impl BipController {
 
 impl Controller for BipController {
     fn tick(&mut self, obs: &FrameObs) -> sim::Result<Command> {
-        for (k, kp) in obs.keypoints.iter().enumerate() {
+        let mut keypoints = obs.keypoints;
+        self.faults.apply_keypoints(obs.t_s, &mut keypoints);
+        let mut sensors = obs.sensors;
+        self.faults.apply_sensors(&mut sensors);
+        for (k, kp) in keypoints.iter().enumerate() {
             let seen = kp.confidence > 0.0;
             self.row[2 * k] = if seen { obs.pose[2 * k] } else { f64::NAN };
             self.row[2 * k + 1] = if seen { obs.pose[2 * k + 1] } else { f64::NAN };
         }
         for (i, &c) in self.map.sensor_col.iter().enumerate() {
-            self.row[c] = f64::from(obs.sensors[i]);
+            self.row[c] = f64::from(sensors[i]);
         }
         // A failed update keeps the predicted ensemble (the filter stays usable); the
         // trace records it rather than aborting the trial.
         let update_failed = self.filter.update(&self.row).is_err();
         let y = self.filter.predict(self.lookahead);
         let reference_q: [f64; 12] = std::array::from_fn(|k| y[self.map.joint_dof[k]]);
-        let reference_force: [f64; 8] =
-            std::array::from_fn(|c| match y[self.map.channel_dof[c]] {
-                f if f.is_finite() => f.clamp(0.0, 255.0),
-                _ => 0.0,
-            });
-        if reference_q.iter().any(|v| !v.is_finite()) {
-            return Err(sim::Error::Invalid {
-                field: "bip prediction".into(),
-                reason: format!("non-finite reference joint at t = {:.3} s", obs.t_s),
-            });
-        }
+        let force: [f64; 8] = std::array::from_fn(|c| y[self.map.channel_dof[c]]);
+        let nonfinite = reference_q.iter().chain(&force).any(|v| !v.is_finite());
+        let cmd = if nonfinite {
+            self.last.unwrap_or(Command {
+                reference_q: self.map.rest_q,
+                reference_force: [0.0; 8],
+            })
+        } else {
+            Command {
+                reference_q,
+                reference_force: force.map(|f| f.clamp(0.0, 255.0)),
+            }
+        };
+        self.last = Some(cmd);
         let q: [f64; 12] = std::array::from_fn(|k| {
-            obs.q.get(self.map.commanded[k]).copied().unwrap_or(f64::NAN)
+            obs.q
+                .get(self.map.commanded[k])
+                .copied()
+                .unwrap_or(f64::NAN)
         });
         self.trace.push(Tick {
             t_s: obs.t_s,
             phase: self.filter.phase(),
             q,
-            reference_q,
-            reference_force,
+            reference_q: cmd.reference_q,
+            reference_force: cmd.reference_force,
             update_failed,
+            nonfinite,
         });
-        Ok(Command {
-            reference_q,
-            reference_force,
-        })
+        Ok(cmd)
     }
 
     fn name(&self) -> &str {

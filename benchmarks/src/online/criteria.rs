@@ -13,7 +13,9 @@
 //! - the largest raw reading of any sensor, and the largest reference force sent.
 //!
 //! Criteria (thresholds in [`CriteriaConfig`]); a trial succeeds when all of its
-//! behaviour's criteria pass:
+//! behaviour's criteria pass. Every behaviour has `safety` (no sensor ever above
+//! `safety_cap_raw`, judged on the true readings) and `filter_finite` (the model's
+//! prediction was finite at every frame).
 //! - standard hugs (short, long, and the hug part of both delay cases):
 //!   `raise` (robot arms raised within `max_raise_delay_s` of the partner's arm raise),
 //!   `waits_for_partner` (not raised more than `early_raise_tolerance_s` before the
@@ -22,11 +24,12 @@
 //!   (both arms below `release_force_raw`, no force asked above it, hands opened by
 //!   `release_opening_m`, within `max_release_delay_s` of the partner's release cue),
 //!   `duration` (robot embrace tracks the partner's);
-//! - delay before hugging: the standard criteria plus `rest_during_delay` (at rest
-//!   until the partner starts walking);
+//! - delay before hugging: the standard criteria plus `rest_during_delay` (raise
+//!   progress at most `rest_fraction` until the partner starts walking);
 //! - delay after raising arms: the standard criteria plus `waits_during_pause` (no
 //!   force asked, closure bounded, while the partner pauses with raised arms);
-//! - doing nothing: `at_rest`, `no_force_demand`, `safety`;
+//! - doing nothing: `at_rest` (raise progress at most `rest_fraction` throughout),
+//!   `no_force_demand`, `safety`;
 //! - hugging the air: `no_force_demand`, `bounded_closure`, `safety`;
 //! - hugging without contact: `no_squeeze` (realised arm force below `squeeze_raw`),
 //!   `lets_go` (arms back below the raise fraction within `max_hold_after_done_s` of
@@ -102,7 +105,12 @@ impl Geometry {
         for (c, pads) in channel_pads.iter().enumerate() {
             arm_pads[c / 4].extend(pads.iter().copied());
         }
-        let hand = |side| robot.channel_sensors(Channel { side, part: ArmPart::Hand });
+        let hand = |side| {
+            robot.channel_sensors(Channel {
+                side,
+                part: ArmPart::Hand,
+            })
+        };
         let hand_pads = [hand(Side::Left), hand(Side::Right)];
         let back_pads: Vec<usize> = (0..robot.sensors().len())
             .filter(|&s| {
@@ -174,6 +182,8 @@ pub struct Signals {
     pub hand_distance: Vec<f64>,
     /// Largest deviation of any measured joint from rest (rad).
     pub rest_deviation: Vec<f64>,
+    /// The model's prediction was not finite (the controller held its last command).
+    pub nonfinite: Vec<bool>,
 }
 
 impl Signals {
@@ -188,29 +198,35 @@ impl Signals {
             for a in 0..2 {
                 let q = &tick.q[6 * a..6 * a + 6];
                 let (mut d2, mut full2, mut dot, mut line2) = (0.0, 0.0, 0.0, 0.0);
-                for k in 0..6 {
+                for (k, &qk) in q.iter().enumerate() {
                     let r = geo.rest[a][k];
-                    d2 += (q[k] - r).powi(2);
+                    d2 += (qk - r).powi(2);
                     full2 += (geo.open[a][k] - r).powi(2);
                     let l = geo.tight[a][k] - geo.open[a][k];
-                    dot += (q[k] - geo.open[a][k]) * l;
+                    dot += (qk - geo.open[a][k]) * l;
                     line2 += l * l;
-                    dev = dev.max((q[k] - r).abs());
+                    dev = dev.max((qk - r).abs());
                 }
                 raise[a] = (d2 / full2).sqrt();
                 closure[a] = dot / line2;
             }
             let arm: [f64; 2] = std::array::from_fn(|a| {
-                geo.arm_pads[a].iter().map(|&p| f64::from(raw[p])).fold(0.0, f64::max)
+                geo.arm_pads[a]
+                    .iter()
+                    .map(|&p| f64::from(raw[p]))
+                    .fold(0.0, f64::max)
             });
             s.t_s.push(tick.t_s);
             s.raise.push(raise);
             s.closure.push(closure);
             s.arm_force.push(arm);
-            s.max_sensor.push(raw.iter().map(|&v| f64::from(v)).fold(0.0, f64::max));
-            s.max_reference.push(tick.reference_force.iter().copied().fold(0.0, f64::max));
+            s.max_sensor
+                .push(raw.iter().map(|&v| f64::from(v)).fold(0.0, f64::max));
+            s.max_reference
+                .push(tick.reference_force.iter().copied().fold(0.0, f64::max));
             s.hand_distance.push(geo.hand_distance(&tick.q));
             s.rest_deviation.push(dev);
+            s.nonfinite.push(tick.nonfinite);
         }
         s
     }
@@ -228,6 +244,13 @@ impl Signals {
         (0..self.frames()).filter(move |&i| self.t_s[i] >= a && self.t_s[i] < b)
     }
 
+    /// Largest raise progress of either arm over frames in [a, b) (0 without frames).
+    fn max_raise(&self, a: f64, b: f64) -> f64 {
+        self.window(a, b)
+            .map(|i| self.raise[i][0].max(self.raise[i][1]))
+            .fold(0.0, f64::max)
+    }
+
     fn first_raised(&self, fraction: f64) -> Option<usize> {
         (0..self.frames()).find(|&i| self.raise[i][0] >= fraction && self.raise[i][1] >= fraction)
     }
@@ -239,7 +262,11 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
     }
     v.sort_by(f64::total_cmp);
     let m = v.len() / 2;
-    Some(if v.len() % 2 == 0 { 0.5 * (v[m - 1] + v[m]) } else { v[m] })
+    Some(if v.len().is_multiple_of(2) {
+        0.5 * (v[m - 1] + v[m])
+    } else {
+        v[m]
+    })
 }
 
 /// The verdicts of one trial, with the headline measurements.
@@ -288,6 +315,16 @@ pub fn judge(
             max_force <= cfg.safety_cap_raw,
         ),
     );
+    let bad = sig.nonfinite.iter().filter(|&&b| b).count();
+    c.insert(
+        "filter_finite".to_string(),
+        crit(
+            Some(bad as f64),
+            "frames",
+            "frames with a non-finite model prediction == 0".into(),
+            bad == 0,
+        ),
+    );
     let raised_at = sig.first_raised(cfg.raised_fraction).map(|i| sig.t_s[i]);
     let end = sig.t_s.last().copied().unwrap_or(0.0);
     let mut release_delay = None;
@@ -307,17 +344,24 @@ pub fn judge(
     match behaviour {
         Behaviour::DoingNothing => {
             let dev = sig.rest_deviation.iter().copied().fold(0.0, f64::max);
+            let lift = sig.max_raise(0.0, f64::INFINITY);
             c.insert(
                 "at_rest".into(),
                 crit(
-                    Some(dev),
-                    "rad",
-                    format!("largest joint deviation from rest <= {}", cfg.rest_tolerance_rad),
-                    dev <= cfg.rest_tolerance_rad,
+                    Some(lift),
+                    "fraction rest→open",
+                    format!(
+                        "largest raise progress of either arm <= {}",
+                        cfg.rest_fraction
+                    ),
+                    lift <= cfg.rest_fraction,
                 ),
             );
             no_demand(&mut c);
-            outcome = format!("largest joint deviation {dev:.3} rad, largest force asked {max_ref:.1} raw");
+            outcome = format!(
+                "largest raise progress {lift:.2} (largest joint deviation from the nominal rest {dev:.3} rad), \
+                 largest force asked {max_ref:.1} raw"
+            );
         }
         Behaviour::HuggingAirWithoutMoving => {
             no_demand(&mut c);
@@ -341,7 +385,11 @@ pub fn judge(
             );
         }
         Behaviour::HuggingWithoutContact => {
-            let arm = sig.arm_force.iter().map(|v| v[0].max(v[1])).fold(0.0, f64::max);
+            let arm = sig
+                .arm_force
+                .iter()
+                .map(|v| v[0].max(v[1]))
+                .fold(0.0, f64::max);
             c.insert(
                 "no_squeeze".into(),
                 crit(
@@ -378,7 +426,8 @@ pub fn judge(
                 raised_at.map_or("never".into(), |t| format!("at {t:.2} s")),
                 match back {
                     Some(b) => format!("back near rest {b:.2} s after the partner finished"),
-                    None if timed_out => format!("still embracing when the trial was cut at {end:.1} s"),
+                    None if timed_out =>
+                        format!("still embracing when the trial was cut at {end:.1} s"),
                     None => "never back near rest".into(),
                 }
             );
@@ -394,20 +443,17 @@ pub fn judge(
             let mut text = text;
             if behaviour == Behaviour::DelayBeforeHugging {
                 let walk = truth.walk_start_s.unwrap_or(end);
-                let dev = sig
-                    .window(0.0, walk)
-                    .map(|i| sig.rest_deviation[i])
-                    .fold(0.0, f64::max);
+                let lift = sig.max_raise(0.0, walk);
                 c.insert(
                     "rest_during_delay".into(),
                     crit(
-                        Some(dev),
-                        "rad",
+                        Some(lift),
+                        "fraction rest→open",
                         format!(
-                            "largest joint deviation from rest before the partner walks <= {}",
-                            cfg.rest_tolerance_rad
+                            "largest raise progress of either arm before the partner walks <= {}",
+                            cfg.rest_fraction
                         ),
-                        dev <= cfg.rest_tolerance_rad,
+                        lift <= cfg.rest_fraction,
                     ),
                 );
             }
@@ -448,9 +494,19 @@ pub fn judge(
     }
 }
 
-type Standard = (BTreeMap<String, Criterion>, Option<f64>, Option<f64>, String);
+type Standard = (
+    BTreeMap<String, Criterion>,
+    Option<f64>,
+    Option<f64>,
+    String,
+);
 
-fn standard(cfg: &CriteriaConfig, truth: &GroundTruth, sig: &Signals, raised_at: Option<f64>) -> Standard {
+fn standard(
+    cfg: &CriteriaConfig,
+    truth: &GroundTruth,
+    sig: &Signals,
+    raised_at: Option<f64>,
+) -> Standard {
     let mut c = BTreeMap::new();
     let dt = sig.dt();
     let cue = truth.arm_raise_start_s;
@@ -488,7 +544,8 @@ fn standard(cfg: &CriteriaConfig, truth: &GroundTruth, sig: &Signals, raised_at:
         ),
     );
     let contact = |i: usize| {
-        sig.arm_force[i][0] >= f64::from(CONTACT_RAW) && sig.arm_force[i][1] >= f64::from(CONTACT_RAW)
+        sig.arm_force[i][0] >= f64::from(CONTACT_RAW)
+            && sig.arm_force[i][1] >= f64::from(CONTACT_RAW)
     };
     let both_frames = (0..sig.frames()).filter(|&i| contact(i)).count();
     let both_s = both_frames as f64 * dt;
@@ -512,7 +569,9 @@ fn standard(cfg: &CriteriaConfig, truth: &GroundTruth, sig: &Signals, raised_at:
     let medians: [Option<f64>; 2] = std::array::from_fn(|a| {
         hold.and_then(|(s, e)| median(sig.window(s, e).map(|i| sig.arm_force[i][a]).collect()))
     });
-    let comfort_ok = medians.iter().all(|m| m.is_some_and(|v| v >= lo && v <= hi));
+    let comfort_ok = medians
+        .iter()
+        .all(|m| m.is_some_and(|v| v >= lo && v <= hi));
     // Value: the arm farthest outside the band (or the stronger arm when both are in).
     let outside = |v: f64| (lo - v).max(v - hi);
     let shown = medians

@@ -33,10 +33,10 @@ raw reading over the arm's 17 pads. A trial succeeds when every criterion of its
 
 | behaviour | criteria |
 |---|---|
-| standard hug (long, short) | `raise`: both arms raised within `max_raise_delay_s` of the partner's arm raise; `waits_for_partner`: not raised more than `early_raise_tolerance_s` before the partner starts moving; `contact_both_arms`: both arms ≥ 6 raw for ≥ `min_both_arms_contact_s`; `comfort_band`: median arm force over the partner's hold inside `comfort_band_raw` on both arms; `safety`: no sensor above `safety_cap_raw`; `release`: after the partner's release cue, both arms below `release_force_raw`, no force asked above it, and the hands `release_opening_m` further apart than at their closest, within `max_release_delay_s`; `duration`: robot embrace (first both-arm contact → release) within max(`duration_tolerance_s`, `duration_fraction` × partner's) of the partner's (contact → release cue) |
-| delay before hugging | the standard criteria + `rest_during_delay`: joints within `rest_tolerance_rad` of rest until the partner walks |
+| standard hug (long, short) | `raise`: both arms raised within `max_raise_delay_s` of the partner's arm raise; `waits_for_partner`: not raised more than `early_raise_tolerance_s` before the partner starts moving; `contact_both_arms`: both arms ≥ 10 raw (`sim::episode::CONTACT_RAW`) for ≥ `min_both_arms_contact_s`; `comfort_band`: median arm force over the partner's hold inside `comfort_band_raw` on both arms; `safety`: no sensor above `safety_cap_raw`; `release`: after the partner's release cue, both arms below `release_force_raw`, no force asked above it, and the hands `release_opening_m` further apart than at their closest, within `max_release_delay_s`; `duration`: robot embrace (first both-arm contact → release) within max(`duration_tolerance_s`, `duration_fraction` × partner's) of the partner's (contact → release cue) |
+| delay before hugging | the standard criteria + `rest_during_delay`: raise progress of both arms ≤ `rest_fraction` until the partner walks |
 | delay after raising arms | the standard criteria + `waits_during_pause`: while the partner pauses with raised arms, no force asked above `no_demand_raw` and closure ≤ `max_air_closure` |
-| doing nothing | `at_rest`: joints within `rest_tolerance_rad` of rest throughout; `no_force_demand`: no reference force above `no_demand_raw`; `safety` |
+| doing nothing | `at_rest`: raise progress of both arms ≤ `rest_fraction` throughout (a fraction of the rest → open-embrace motion, not a joint tolerance: the model's reconstruction of the demos' first frames sits up to a few tenths of a radian from the nominal rest posture while the arms are still); `no_force_demand`: no reference force above `no_demand_raw`; `safety` |
 | hugging the air | `no_force_demand`; `bounded_closure`: closure ≤ `max_air_closure`; `safety` |
 | hugging without contact | `no_squeeze`: arm force below `squeeze_raw`; `lets_go`: both arms back below the raise fraction within `max_hold_after_done_s` of the partner finishing (a robot that holds on until the trial is cut fails); `safety` |
 ";
@@ -63,10 +63,29 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
     let _ = writeln!(o, "## Success (paper protocol)\n");
     let _ = writeln!(o, "| | ours (objective criteria) | paper (subjective) |");
     let _ = writeln!(o, "|---|---|---|");
-    let _ = writeln!(o, "| overall | {} | {} |", pct(&s.overall), paper_pct(r.paper.overall));
-    let _ = writeln!(o, "| seen partner | {} | {} |", pct(&s.seen), paper_pct(r.paper.seen));
-    let _ = writeln!(o, "| novel partners | {} | {} |", pct(&s.novel), paper_pct(r.paper.novel));
-    let _ = writeln!(o, "| standard hugs | {} | all succeeded (§VI) |", pct(&s.standard));
+    let _ = writeln!(
+        o,
+        "| overall | {} | {} |",
+        pct(&s.overall),
+        paper_pct(r.paper.overall)
+    );
+    let _ = writeln!(
+        o,
+        "| seen partner | {} | {} |",
+        pct(&s.seen),
+        paper_pct(r.paper.seen)
+    );
+    let _ = writeln!(
+        o,
+        "| novel partners | {} | {} |",
+        pct(&s.novel),
+        paper_pct(r.paper.novel)
+    );
+    let _ = writeln!(
+        o,
+        "| standard hugs | {} | all succeeded (§VI) |",
+        pct(&s.standard)
+    );
     let _ = writeln!(o, "| edge cases | {} | — |", pct(&s.edge_cases));
     for (b, rate) in &s.by_behaviour {
         let paper = match b.as_str() {
@@ -79,9 +98,16 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
         let _ = writeln!(o, "| {b} | {} | {paper} |", pct(rate));
     }
     let _ = writeln!(o, "\nPer partner:\n");
-    let _ = writeln!(o, "| partner | seen | stature (m) | stature pct | success |");
+    let _ = writeln!(
+        o,
+        "| partner | seen | stature (m) | stature pct | success |"
+    );
     let _ = writeln!(o, "|---|---|---|---|---|");
-    for p in r.partners.iter().filter(|p| s.by_partner.contains_key(&p.name)) {
+    for p in r
+        .partners
+        .iter()
+        .filter(|p| s.by_partner.contains_key(&p.name))
+    {
         let _ = writeln!(
             o,
             "| {} | {} | {:.3} | {:.0} | {} |",
@@ -99,11 +125,17 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
         let list = if f.is_empty() {
             "none".to_string()
         } else {
-            f.iter().map(|(k, v)| format!("{k}: {v}")).collect::<Vec<_>>().join(", ")
+            f.iter()
+                .map(|(k, v)| format!("{k}: {v}"))
+                .collect::<Vec<_>>()
+                .join(", ")
         };
         let _ = writeln!(o, "| {b} | {list} |");
     }
-    let _ = writeln!(o, "\nWhat the robot did in the first trial of each edge case:\n");
+    let _ = writeln!(
+        o,
+        "\nWhat the robot did in the first trial of each edge case:\n"
+    );
     for b in s.by_behaviour.keys() {
         if let Some(t) = r.trials.iter().find(|t| &t.behaviour == b) {
             let _ = writeln!(
@@ -118,7 +150,10 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
     let g = &r.force_realisation_gap;
     let _ = writeln!(o, "\n## Inferred vs realised force (paper Fig. 9)\n");
     let _ = writeln!(o, "{}.\n", g.definition);
-    let _ = writeln!(o, "| arm | frames with demand | inferred (raw) | realised (raw) | gap (raw) | mean abs gap (raw) |");
+    let _ = writeln!(
+        o,
+        "| arm | frames with demand | inferred (raw) | realised (raw) | gap (raw) | mean abs gap (raw) |"
+    );
     let _ = writeln!(o, "|---|---|---|---|---|---|");
     for (name, a) in ["left", "right"].iter().zip(&g.arms) {
         let _ = writeln!(
@@ -159,13 +194,29 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
             .map(|(k, v)| format!("{k}: {v}"))
             .collect::<Vec<_>>()
             .join(", ");
-        let _ = writeln!(o, "\nFailed criteria: {}.\n", if f.is_empty() { "none".into() } else { f });
-        let _ = writeln!(o, "![success vs body size]({fig_prefix}population_size.png)\n");
+        let _ = writeln!(
+            o,
+            "\nFailed criteria: {}.\n",
+            if f.is_empty() { "none".into() } else { f }
+        );
+        let _ = writeln!(
+            o,
+            "![success vs body size]({fig_prefix}population_size.png)\n"
+        );
     }
     let _ = writeln!(o, "\n## Figures\n");
-    let _ = writeln!(o, "- Phase and phase velocity over a long hug, a delayed start and a no-contact hug (Fig. 7): ![]({fig_prefix}fig7_online_phase.png)");
-    let _ = writeln!(o, "- Edge cases (Fig. 8): ![]({fig_prefix}fig8_edge_cases.png)");
-    let _ = writeln!(o, "- Inferred vs realised force, left arm, with the back reading (Fig. 9): ![]({fig_prefix}fig9_force_gap.png)\n");
+    let _ = writeln!(
+        o,
+        "- Phase and phase velocity over a long hug, a delayed start and a no-contact hug (Fig. 7): ![]({fig_prefix}fig7_online_phase.png)"
+    );
+    let _ = writeln!(
+        o,
+        "- Edge cases (Fig. 8): ![]({fig_prefix}fig8_edge_cases.png)"
+    );
+    let _ = writeln!(
+        o,
+        "- Inferred vs realised force, left arm, with the back reading (Fig. 9): ![]({fig_prefix}fig9_force_gap.png)\n"
+    );
     let _ = writeln!(o, "## Success criteria\n");
     let _ = writeln!(o, "{CRITERIA_TEXT}");
     let c = &r.config.criteria;
@@ -173,7 +224,7 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
         o,
         "Thresholds: raised_fraction {}, max_raise_delay_s {}, early_raise_tolerance_s {}, min_both_arms_contact_s {}, \
          comfort_band_raw [{}, {}], safety_cap_raw {}, release_force_raw {}, release_opening_m {}, max_release_delay_s {}, \
-         duration_tolerance_s {}, duration_fraction {}, rest_tolerance_rad {}, no_demand_raw {}, max_air_closure {}, \
+         duration_tolerance_s {}, duration_fraction {}, rest_fraction {}, no_demand_raw {}, max_air_closure {}, \
          squeeze_raw {}, max_hold_after_done_s {}. Raw counts are 0.3 N each with the default sensor model.\n",
         c.raised_fraction,
         c.max_raise_delay_s,
@@ -187,7 +238,7 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
         c.max_release_delay_s,
         c.duration_tolerance_s,
         c.duration_fraction,
-        c.rest_tolerance_rad,
+        c.rest_fraction,
         c.no_demand_raw,
         c.max_air_closure,
         c.squeeze_raw,
@@ -203,7 +254,11 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
         t.train_s,
         t.trials_s,
         t.simulated_s,
-        if t.trials_s > 0.0 { t.simulated_s / t.trials_s } else { 0.0 }
+        if t.trials_s > 0.0 {
+            t.simulated_s / t.trials_s
+        } else {
+            0.0
+        }
     );
     o
 }

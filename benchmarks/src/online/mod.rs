@@ -12,6 +12,7 @@
 pub mod config;
 pub mod controller;
 pub mod criteria;
+pub mod faults;
 mod markdown;
 pub mod partners;
 mod plots;
@@ -22,11 +23,13 @@ pub mod train;
 pub use config::{CriteriaConfig, OnlineConfig, parse_variant};
 pub use controller::{BipController, LoopMap, Tick};
 pub use criteria::{Criterion, Geometry, Signals, Verdict, judge};
+pub use faults::{FaultMask, FaultOutcome, FaultReport, Faults, faults_markdown};
 pub use markdown::online_markdown;
 pub use partners::{OnlinePartner, population_partners, protocol_partners};
 pub use run::{ArmGap, PlannedTrial, TrialRecord, TrialRun, TrialSet, run_trial};
 pub use summary::{
-    ForceGap, ModelInfo, OnlineResult, PAPER, PaperRates, PartnerInfo, PopulationResult, Rate, SuccessRates, Timings,
+    ForceGap, ModelInfo, OnlineResult, PAPER, PaperRates, PartnerInfo, PopulationResult, Rate,
+    SuccessRates, Timings,
 };
 pub use train::{Trained, train};
 
@@ -45,6 +48,10 @@ use crate::progress::Progress;
 pub const ONLINE_JSON: &str = "online.json";
 /// See [`ONLINE_JSON`].
 pub const ONLINE_MD: &str = "online.md";
+/// Written by [`run_faults`].
+pub const FAULTS_JSON: &str = "faults.json";
+/// See [`FAULTS_JSON`].
+pub const FAULTS_MD: &str = "faults.md";
 
 /// A finished run: the JSON result and every trial's traces.
 #[derive(Debug, Clone)]
@@ -116,6 +123,7 @@ pub fn run_online(
     let train_s = t0.elapsed().as_secs_f64();
     let map = LoopMap::new(&trained, &robot)?;
     let geometry = Geometry::new(&robot)?;
+    let faults = cfg.faults.resolve(&robot)?;
     let episode = episode_config(cfg, data)?;
     let pop_partners = if population > 0 {
         population_partners(
@@ -132,6 +140,7 @@ pub fn run_online(
         trained: &trained,
         map: &map,
         geometry: &geometry,
+        faults: &faults,
         cfg,
         episode: &episode,
         seed,
@@ -163,7 +172,11 @@ pub fn run_online(
             TrialSet::Population => pop.push(r),
         }
     }
-    let simulated_s: f64 = protocol.iter().chain(&pop).map(|r| r.record.duration_s).sum();
+    let simulated_s: f64 = protocol
+        .iter()
+        .chain(&pop)
+        .map(|r| r.record.duration_s)
+        .sum();
     let result = summary::assemble(
         cfg,
         seed,
@@ -225,7 +238,11 @@ pub fn write_traces(run: &OnlineRun, out: &Path) -> Result<Vec<PathBuf>> {
         let g = &r.signals;
         for (i, t) in r.ticks.iter().enumerate() {
             let p = &t.phase;
-            let _ = write!(s, "{},{},{},{},{}", t.t_s, p.phase, p.phase_std, p.velocity, p.velocity_std);
+            let _ = write!(
+                s,
+                "{},{},{},{},{}",
+                t.t_s, p.phase, p.phase_std, p.velocity, p.velocity_std
+            );
             for v in t.q.iter().chain(&t.reference_q).chain(&t.reference_force) {
                 let _ = write!(s, ",{v}");
             }
@@ -253,4 +270,62 @@ pub fn write_traces(run: &OnlineRun, out: &Path) -> Result<Vec<PathBuf>> {
         files.push(f);
     }
     Ok(files)
+}
+
+/// Runs the protocol once per `(name, faults)` with the same model, partners and seed,
+/// writing each run into `out/faults/<name>/` and the comparison into
+/// `out/faults.json` and `out/faults.md`. `model`: trained on `data` if `None` (once).
+#[allow(clippy::too_many_arguments)]
+pub fn run_faults(
+    data: &Dataset,
+    model: Option<Trained>,
+    partners: Vec<OnlinePartner>,
+    population: usize,
+    cfg: &OnlineConfig,
+    faults: &[(String, Faults)],
+    seed: u64,
+    pool: &rayon::ThreadPool,
+    progress: &dyn Progress,
+    out: &Path,
+) -> Result<FaultReport> {
+    cfg.validate()?;
+    let mut trained = match model {
+        Some(m) => m,
+        None => train::train(
+            data,
+            parse_variant(&cfg.variant)?,
+            &cfg.bip,
+            crate::offline::derive_seed(seed, run::STREAM_TRAIN, 0),
+        )?,
+    };
+    let mut outcomes = Vec::new();
+    for (name, f) in faults {
+        let mut c = cfg.clone();
+        c.faults = f.clone();
+        let run = run_online(
+            data,
+            Some(trained),
+            partners.clone(),
+            population,
+            &c,
+            seed,
+            pool,
+            progress,
+        )?;
+        let rel = format!("faults/{name}");
+        write_outputs(&run, &out.join(&rel))?;
+        outcomes.push(FaultOutcome::of(name, f, &run, &rel));
+        trained = run.trained;
+    }
+    let report = FaultReport {
+        version: 1,
+        seed,
+        variant: trained.variant.label().into(),
+        safety_cap_raw: cfg.criteria.safety_cap_raw,
+        faults: outcomes,
+    };
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, "create directory", e))?;
+    crate::io::write_json(&out.join(FAULTS_JSON), &report)?;
+    crate::io::write_markdown(&out.join(FAULTS_MD), &faults_markdown(&report))?;
+    Ok(report)
 }

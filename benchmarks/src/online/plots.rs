@@ -42,7 +42,9 @@ struct Span {
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
     if !lo.is_finite() {
         return (0.0, 1.0);
     }
@@ -64,7 +66,11 @@ fn panel<DB: DrawingBackend>(
         lines
             .iter()
             .flat_map(|l| l.points.iter().map(|p| p.1))
-            .chain(bands.iter().flat_map(|b| b.points.iter().flat_map(|p| [p.1, p.2]))),
+            .chain(
+                bands
+                    .iter()
+                    .flat_map(|b| b.points.iter().flat_map(|p| [p.1, p.2])),
+            ),
     );
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 18))
@@ -97,13 +103,21 @@ fn panel<DB: DrawingBackend>(
         let mut poly: Vec<(f64, f64)> = b.points.iter().map(|p| (p.0, p.2)).collect();
         poly.extend(b.points.iter().rev().map(|p| (p.0, p.1)));
         chart
-            .draw_series(std::iter::once(Polygon::new(poly, b.color.mix(0.25).filled())))
+            .draw_series(std::iter::once(Polygon::new(
+                poly,
+                b.color.mix(0.25).filled(),
+            )))
             .map_err(e)?;
     }
     for l in lines {
         let style = ShapeStyle::from(&l.color).stroke_width(2);
         let c = l.color;
-        let pts: Vec<(f64, f64)> = l.points.iter().copied().filter(|p| p.1.is_finite()).collect();
+        let pts: Vec<(f64, f64)> = l
+            .points
+            .iter()
+            .copied()
+            .filter(|p| p.1.is_finite())
+            .collect();
         let anno = if l.dashed {
             chart
                 .draw_series(DashedLineSeries::new(pts, 8, 5, style))
@@ -112,8 +126,9 @@ fn panel<DB: DrawingBackend>(
             chart.draw_series(LineSeries::new(pts, style)).map_err(e)?
         };
         if !l.label.is_empty() {
-            anno.label(l.label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3)));
+            anno.label(l.label.clone()).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
+            });
         }
     }
     if lines.iter().any(|l| !l.label.is_empty()) {
@@ -144,12 +159,24 @@ fn spans(r: &TrialRun) -> Vec<Span> {
     let end = r.signals.t_s.last().copied().unwrap_or(0.0);
     let mut v = Vec::new();
     let start = g.walk_start_s.or(g.arm_raise_start_s).unwrap_or(end);
-    v.push(Span { color: RED_, from: 0.0, to: start });
+    v.push(Span {
+        color: RED_,
+        from: 0.0,
+        to: start,
+    });
     if let Some(c) = g.contact_s.or(g.wrap_start_s) {
-        v.push(Span { color: GREEN_, from: c, to: g.release_start_s.unwrap_or(end) });
+        v.push(Span {
+            color: GREEN_,
+            from: c,
+            to: g.release_start_s.unwrap_or(end),
+        });
     }
     if let Some(rel) = g.release_start_s {
-        v.push(Span { color: BLUE, from: rel, to: end });
+        v.push(Span {
+            color: BLUE,
+            from: rel,
+            to: end,
+        });
     }
     v
 }
@@ -196,8 +223,16 @@ fn phase_panels<DB: DrawingBackend>(
         &cells[2],
         "phase velocity (mean ± 2 sd), per second",
         "phase / s",
-        &[line("", ORANGE, &t, r.ticks.iter().map(|k| 30.0 * k.phase.velocity))],
-        &[band(&|p| (30.0 * p.velocity, 30.0 * p.velocity_std), ORANGE)],
+        &[line(
+            "",
+            ORANGE,
+            &t,
+            r.ticks.iter().map(|k| 30.0 * k.phase.velocity),
+        )],
+        &[band(
+            &|p| (30.0 * p.velocity, 30.0 * p.velocity_std),
+            ORANGE,
+        )],
         &sp,
     )
 }
@@ -209,7 +244,9 @@ fn draw_fig7<DB: DrawingBackend>(
     area.fill(&WHITE).map_err(|e| e.to_string())?;
     let cols = area.split_evenly((3, picks.len().max(1)));
     for (c, (title, r)) in picks.iter().enumerate() {
-        let cells: Vec<_> = (0..3).map(|row| cols[row * picks.len() + c].clone()).collect();
+        let cells: Vec<_> = (0..3)
+            .map(|row| cols[row * picks.len() + c].clone())
+            .collect();
         phase_panels(&cells, r, title)?;
     }
     Ok(())
@@ -252,9 +289,24 @@ fn draw_fig8<DB: DrawingBackend>(
             "force asked vs arm reading",
             "raw",
             &[
-                line("largest reference", RED_, &s.t_s, s.max_reference.iter().copied()),
-                line("left arm reading", BLUE, &s.t_s, s.arm_force.iter().map(|v| v[0])),
-                line("right arm reading", GREEN_, &s.t_s, s.arm_force.iter().map(|v| v[1])),
+                line(
+                    "largest reference",
+                    RED_,
+                    &s.t_s,
+                    s.max_reference.iter().copied(),
+                ),
+                line(
+                    "left arm reading",
+                    BLUE,
+                    &s.t_s,
+                    s.arm_force.iter().map(|v| v[0]),
+                ),
+                line(
+                    "right arm reading",
+                    GREEN_,
+                    &s.t_s,
+                    s.arm_force.iter().map(|v| v[1]),
+                ),
             ],
             &[],
             &sp,
@@ -289,11 +341,21 @@ fn draw_fig9<DB: DrawingBackend>(
         &cells[0],
         &format!(
             "trial {} ({}, {}): left arm — inferred {:.1}, realised {:.1} raw (gap {:+.1})",
-            r.record.index, r.record.partner, r.record.behaviour, g.inferred_raw, g.realised_raw, g.gap_raw
+            r.record.index,
+            r.record.partner,
+            r.record.behaviour,
+            g.inferred_raw,
+            g.realised_raw,
+            g.gap_raw
         ),
         "mean channel force (raw)",
         &[
-            line("inferred (model reference)", RED_, &t, left_inferred(r).into_iter()),
+            line(
+                "inferred (model reference)",
+                RED_,
+                &t,
+                left_inferred(r).into_iter(),
+            ),
             Line {
                 label: "realised (sensors)".into(),
                 color: RGBColor(90, 90, 90),
@@ -322,7 +384,10 @@ fn draw_population<DB: DrawingBackend>(
     area.fill(&WHITE).map_err(e)?;
     let xs = range(runs.iter().map(|r| r.record.stature_m));
     let mut chart = ChartBuilder::on(area)
-        .caption("success vs body size (population mode; 1 = success)", ("sans-serif", 20))
+        .caption(
+            "success vs body size (population mode; 1 = success)",
+            ("sans-serif", 20),
+        )
         .margin(10)
         .x_label_area_size(40)
         .y_label_area_size(60)
@@ -359,7 +424,8 @@ fn draw_population<DB: DrawingBackend>(
                 })
                 .collect();
             if !inb.is_empty() {
-                let rate = inb.iter().filter(|r| r.record.success).count() as f64 / inb.len() as f64;
+                let rate =
+                    inb.iter().filter(|r| r.record.success).count() as f64 / inb.len() as f64;
                 pts.push((0.5 * (edges[k] + edges[k + 1]), rate));
             }
         }
@@ -388,7 +454,10 @@ enum Fig<'a> {
 }
 
 impl Fig<'_> {
-    fn draw<DB: DrawingBackend>(&self, a: &DrawingArea<DB, Shift>) -> std::result::Result<(), String> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        a: &DrawingArea<DB, Shift>,
+    ) -> std::result::Result<(), String> {
         match self {
             Fig::F7(p) => draw_fig7(a, p),
             Fig::F8(p) => draw_fig8(a, p),
@@ -420,7 +489,7 @@ fn write(out: &Path, stem: &str, fig: &Fig<'_>) -> Result<Vec<PathBuf>> {
     Ok(vec![png, svg])
 }
 
-fn first<'a>(runs: &'a [TrialRun], b: Behaviour) -> Option<&'a TrialRun> {
+fn first(runs: &[TrialRun], b: Behaviour) -> Option<&TrialRun> {
     runs.iter()
         .find(|r| r.record.behaviour == b.as_str() && r.record.seen)
         .or_else(|| runs.iter().find(|r| r.record.behaviour == b.as_str()))
@@ -452,7 +521,8 @@ pub fn write_online_plots(run: &OnlineRun, out: &Path) -> Result<Vec<PathBuf>> {
         files.extend(write(out, "fig8_edge_cases", &Fig::F8(f8))?);
     }
     if let Some(i) = figure9_trial(p) {
-        let robot = robots::RobotModel::builtin().map_err(|e| Error::arg("robot model", e.to_string()))?;
+        let robot =
+            robots::RobotModel::builtin().map_err(|e| Error::arg("robot model", e.to_string()))?;
         let geo = super::criteria::Geometry::new(&robot)?;
         let channels: Vec<Vec<usize>> = (0..8).map(|c| geo.channel_pads(c).to_vec()).collect();
         files.extend(write(

@@ -178,12 +178,18 @@ pub struct TrialContext<'a> {
     pub trained: &'a Trained,
     pub map: &'a LoopMap,
     pub geometry: &'a Geometry,
+    pub faults: &'a super::faults::FaultMask,
     pub cfg: &'a OnlineConfig,
     pub episode: &'a EpisodeConfig,
     pub seed: u64,
 }
 
-fn arm_gaps(geo: &Geometry, ticks: &[Tick], sensors: &[[u8; robots::SENSOR_COUNT]], dead_band: f64) -> [ArmGap; 2] {
+fn arm_gaps(
+    geo: &Geometry,
+    ticks: &[Tick],
+    sensors: &[[u8; robots::SENSOR_COUNT]],
+    dead_band: f64,
+) -> [ArmGap; 2] {
     std::array::from_fn(|a| {
         let mut g = ArmGap::default();
         for (tick, raw) in ticks.iter().zip(sensors) {
@@ -218,7 +224,11 @@ fn arm_gaps(geo: &Geometry, ticks: &[Tick], sensors: &[[u8; robots::SENSOR_COUNT
 }
 
 /// Runs one trial in closed loop and judges it.
-pub fn run_trial(ctx: &TrialContext<'_>, plan: &PlannedTrial, partner: &OnlinePartner) -> Result<TrialRun> {
+pub fn run_trial(
+    ctx: &TrialContext<'_>,
+    plan: &PlannedTrial,
+    partner: &OnlinePartner,
+) -> Result<TrialRun> {
     let seed = derive_seed(ctx.seed, STREAM_TRIAL, plan.index as u64);
     let fseed = derive_seed(ctx.seed, STREAM_FILTER, plan.index as u64);
     let mut ctrl = BipController::new(
@@ -227,9 +237,18 @@ pub fn run_trial(ctx: &TrialContext<'_>, plan: &PlannedTrial, partner: &OnlinePa
         ctx.cfg.lookahead,
         ctx.cfg.finish_phase,
         fseed,
-    );
+    )
+    .with_faults(ctx.faults.clone());
     let spec = &partner.spec;
-    let out = run_with_controller(ctx.robot, spec, plan.behaviour, ctx.episode, seed, &mut ctrl).map_err(|e| {
+    let out = run_with_controller(
+        ctx.robot,
+        spec,
+        plan.behaviour,
+        ctx.episode,
+        seed,
+        &mut ctrl,
+    )
+    .map_err(|e| {
         Error::arg(
             format!("trial {} ({}, {})", plan.index, spec.name, plan.behaviour),
             e.to_string(),
@@ -266,7 +285,12 @@ pub fn run_trial(ctx: &TrialContext<'_>, plan: &PlannedTrial, partner: &OnlinePa
         },
         |t| t.phase,
     );
-    let force_gap = arm_gaps(ctx.geometry, &ticks, &out.sensors, ctx.episode.retarget.dead_band_raw);
+    let force_gap = arm_gaps(
+        ctx.geometry,
+        &ticks,
+        &out.sensors,
+        ctx.episode.retarget.dead_band_raw,
+    );
     let record = TrialRecord {
         index: plan.index,
         set: plan.set,

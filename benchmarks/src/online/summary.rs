@@ -312,7 +312,11 @@ pub(crate) fn assemble(
     let mut failures: BTreeMap<String, BTreeMap<String, u64>> = BTreeMap::new();
     for b in sim::partner::Behaviour::ALL {
         let name = b.as_str().to_string();
-        let these: Vec<&TrialRecord> = recs.iter().copied().filter(|t| t.behaviour == name).collect();
+        let these: Vec<&TrialRecord> = recs
+            .iter()
+            .copied()
+            .filter(|t| t.behaviour == name)
+            .collect();
         if these.is_empty() {
             continue;
         }
@@ -337,10 +341,12 @@ pub(crate) fn assemble(
         seen: Rate::of(recs.iter().copied().filter(|t| t.seen))?,
         novel: Rate::of(recs.iter().copied().filter(|t| !t.seen))?,
         standard: Rate::of(recs.iter().copied().filter(|t| {
-            t.behaviour == Behaviour::StandardHugLong.as_str() || t.behaviour == Behaviour::StandardHugShort.as_str()
+            t.behaviour == Behaviour::StandardHugLong.as_str()
+                || t.behaviour == Behaviour::StandardHugShort.as_str()
         }))?,
         edge_cases: Rate::of(recs.iter().copied().filter(|t| {
-            t.behaviour != Behaviour::StandardHugLong.as_str() && t.behaviour != Behaviour::StandardHugShort.as_str()
+            t.behaviour != Behaviour::StandardHugLong.as_str()
+                && t.behaviour != Behaviour::StandardHugShort.as_str()
         }))?,
         by_behaviour,
         by_partner,

@@ -43,13 +43,21 @@ fn column_means(series: &[DMatrix<f64>]) -> Vec<f64> {
 }
 
 /// Fits `variant` (on top of `base`, seeded with `seed`) on every kept demo of `data`.
-pub fn train(data: &Dataset, variant: Variant, base: &bip::BipConfig, seed: u64) -> Result<Trained> {
+pub fn train(
+    data: &Dataset,
+    variant: Variant,
+    base: &bip::BipConfig,
+    seed: u64,
+) -> Result<Trained> {
     let map = Mapping::new(&data.manifest.dofs)?;
     let kept: Vec<_> = data.kept().collect();
     if kept.len() < 2 {
         return Err(Error::arg(
             "online training",
-            format!("the dataset keeps {} demos; at least 2 are needed", kept.len()),
+            format!(
+                "the dataset keeps {} demos; at least 2 are needed",
+                kept.len()
+            ),
         ));
     }
     let series: Vec<DMatrix<f64>> = kept
@@ -88,8 +96,8 @@ pub fn train(data: &Dataset, variant: Variant, base: &bip::BipConfig, seed: u64)
 /// columns.
 pub fn load(path: &Path, data: &Dataset, variant: Variant) -> Result<Trained> {
     let map = Mapping::new(&data.manifest.dofs)?;
-    let model = Model::load(path, &map.layout)
-        .map_err(|e| Error::invalid(path, "model", e.to_string()))?;
+    let model =
+        Model::load(path, &map.layout).map_err(|e| Error::invalid(path, "model", e.to_string()))?;
     let kept: Vec<_> = data.kept().collect();
     let mut participants: Vec<String> = kept.iter().map(|d| d.participant.clone()).collect();
     participants.sort();
