@@ -3,8 +3,9 @@
 //! [`Controller`]) whose reference posture and forces go through
 //! `retarget::Retargeter` to the robot's motors.
 //!
-//! Loop: physics at [`SimConfig::dt_s`] (240 Hz), the partner observing and acting
-//! every physics step; every [`SUBSTEPS`] steps (30 Hz) one frame: mean pad forces →
+//! Loop: physics at [`SimConfig::dt_s`] (240 Hz by default; any rate that divides the
+//! 30 Hz frame into whole steps), the partner observing and acting every physics step;
+//! every [`substeps`] steps (30 Hz, [`SUBSTEPS`](crate::conventions::SUBSTEPS) at 240 Hz) one frame: mean pad forces →
 //! [`SensorModel`] → raw counts; partner keypoints → [`Camera`] → pixels; the
 //! controller's [`Command`] → retargeter → 12 joint targets → motors. Frame k's
 //! arrays hold what was observed at the end of frame k and the commands sent then.
@@ -20,12 +21,15 @@ use robots::{Channel, RobotModel, SENSOR_COUNT};
 use serde::{Deserialize, Serialize};
 
 use crate::camera::{Camera, CameraConfig, Keypoint, POSE_DOFS, to_dofs};
-use crate::conventions::SUBSTEPS;
+use crate::conventions::SAMPLE_DT;
 use crate::error::{Error, Result};
 use crate::operator::{OperatorConfig, OperatorEvents, ScriptedOperator};
 use crate::partner::spec::check_range;
 use crate::partner::stats::{rng_stream, std_normal};
-use crate::partner::{Behaviour, GroundTruth, KEYPOINT_COUNT, Partner, PartnerSpec, Phase, SegmentShape, StartPose, Trial};
+use crate::partner::{
+    Behaviour, GroundTruth, KEYPOINT_COUNT, Partner, PartnerSpec, Phase, SegmentShape, StartPose,
+    Trial,
+};
 use crate::robot::{RobotWorld, SimConfig};
 use crate::sensor::{SensorConfig, SensorModel};
 
@@ -41,6 +45,13 @@ pub mod stream {
     pub const SENSOR: u64 = 0x4550_5345; // "EPSE"
     /// Seed of the scripted operator.
     pub const OPERATOR: u64 = 0x4550_4f50; // "EPOP"
+}
+
+/// Physics steps per 30 Hz frame at time step `dt_s`, if the frame is a whole
+/// number (1–1000) of steps.
+pub fn substeps(dt_s: f64) -> Option<u32> {
+    let n = (SAMPLE_DT / dt_s).round();
+    ((1.0..=1000.0).contains(&n) && (n * dt_s - SAMPLE_DT).abs() < 1e-9).then_some(n as u32)
 }
 
 /// A u64 seed derived from (seed, purpose): the first draw of that named stream.
@@ -108,10 +119,37 @@ impl EpisodeConfig {
         self.operator.validate()?;
         self.start.validate()?;
         check_range("episode.start_jitter_m", self.start_jitter_m, 0.0, 1.0, "m")?;
-        check_range("episode.facing_jitter_rad", self.facing_jitter_rad, 0.0, 1.0, "rad")?;
-        check_range("episode.max_duration_s", self.max_duration_s, 0.1, 600.0, "s")?;
+        check_range(
+            "episode.facing_jitter_rad",
+            self.facing_jitter_rad,
+            0.0,
+            1.0,
+            "rad",
+        )?;
+        check_range(
+            "episode.max_duration_s",
+            self.max_duration_s,
+            0.1,
+            600.0,
+            "s",
+        )?;
         check_range("episode.tail_s", self.tail_s, 0.0, 60.0, "s")?;
-        check_range("episode.idle_duration_s", self.idle_duration_s, 0.1, 600.0, "s")?;
+        check_range(
+            "episode.idle_duration_s",
+            self.idle_duration_s,
+            0.1,
+            600.0,
+            "s",
+        )?;
+        if substeps(self.sim.dt_s).is_none() {
+            return Err(Error::Invalid {
+                field: "sim.dt_s".into(),
+                reason: format!(
+                    "{} s does not divide the {SAMPLE_DT} s frame into whole steps",
+                    self.sim.dt_s
+                ),
+            });
+        }
         if (self.sensor.sample_dt_s - crate::conventions::SAMPLE_DT).abs() > 1e-12 {
             return Err(Error::Invalid {
                 field: "sensor.sample_dt_s".into(),
@@ -191,7 +229,10 @@ impl PoseRecord {
     fn from_iso(iso: &nalgebra::Isometry3<f64>) -> Self {
         let q: UnitQuaternion<f64> = iso.rotation;
         let t = iso.translation.vector;
-        Self { position_m: [t.x, t.y, t.z], quaternion_wxyz: [q.w, q.i, q.j, q.k] }
+        Self {
+            position_m: [t.x, t.y, t.z],
+            quaternion_wxyz: [q.w, q.i, q.j, q.k],
+        }
     }
 }
 
@@ -210,16 +251,32 @@ pub struct SegmentRecord {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ShapeRecord {
-    Capsule { a: [f64; 3], b: [f64; 3], radius: f64 },
-    RoundBox { half_extents: [f64; 3], corner_radius: f64 },
-    Ball { radius: f64 },
+    Capsule {
+        a: [f64; 3],
+        b: [f64; 3],
+        radius: f64,
+    },
+    RoundBox {
+        half_extents: [f64; 3],
+        corner_radius: f64,
+    },
+    Ball {
+        radius: f64,
+    },
 }
 
 fn shape_record(s: &SegmentShape) -> ShapeRecord {
     let p = |p: &Point3<f64>| [p.x, p.y, p.z];
     match s {
-        SegmentShape::Capsule { a, b, radius } => ShapeRecord::Capsule { a: p(a), b: p(b), radius: *radius },
-        SegmentShape::RoundBox { half_extents, corner_radius } => ShapeRecord::RoundBox {
+        SegmentShape::Capsule { a, b, radius } => ShapeRecord::Capsule {
+            a: p(a),
+            b: p(b),
+            radius: *radius,
+        },
+        SegmentShape::RoundBox {
+            half_extents,
+            corner_radius,
+        } => ShapeRecord::RoundBox {
             half_extents: [half_extents.x, half_extents.y, half_extents.z],
             corner_radius: *corner_radius,
         },
@@ -364,7 +421,10 @@ pub fn run_with_controller<C: Controller + ?Sized>(
     cfg.validate()?;
     spec.validate()?;
     let mut world = RobotWorld::new(model, &cfg.sim)?;
-    let trial = Trial { behaviour, seed: derive_seed(seed, stream::PARTNER_TRIAL) };
+    let trial = Trial {
+        behaviour,
+        seed: derive_seed(seed, stream::PARTNER_TRIAL),
+    };
     let start = jittered_start(cfg, seed);
     let mut partner = Partner::spawn(&mut world.physics, spec, start, &trial)?;
     let camera = Camera::new(&cfg.camera)?;
@@ -376,7 +436,8 @@ pub fn run_with_controller<C: Controller + ?Sized>(
     let commanded = model.commanded_dofs();
 
     let dt = cfg.sim.dt_s;
-    let frame_dt = dt * SUBSTEPS as f64;
+    let substeps = substeps(dt).unwrap_or(1);
+    let frame_dt = dt * substeps as f64;
     let max_frames = (cfg.max_duration_s / frame_dt).ceil() as usize;
     let mut out = EpisodeOutput {
         pose: Vec::new(),
@@ -407,7 +468,7 @@ pub fn run_with_controller<C: Controller + ?Sized>(
     let mut t = 0.0;
     let mut step = 0u64;
     for frame in 0..max_frames {
-        for _ in 0..SUBSTEPS {
+        for _ in 0..substeps {
             let obs = partner.observe(&world.physics);
             partner.act(&mut world.physics, t, &obs);
             world.step();
@@ -447,15 +508,16 @@ pub fn run_with_controller<C: Controller + ?Sized>(
 
         // --- record ---
         out.pose.push(obs.pose);
-        out.pose_conf.push(std::array::from_fn(|i| keypoints[i].confidence));
+        out.pose_conf
+            .push(std::array::from_fn(|i| keypoints[i].confidence));
         out.sensors.push(raw);
         out.joints.push(tick.targets);
         out.operator.push(cmd.reference_force);
         let s = &mut out.summary;
         let mut any = false;
-        for i in 0..SENSOR_COUNT {
-            s.peak_sensor_raw[i] = s.peak_sensor_raw[i].max(raw[i]);
-            if raw[i] >= CONTACT_RAW {
+        for (i, &r) in raw.iter().enumerate() {
+            s.peak_sensor_raw[i] = s.peak_sensor_raw[i].max(r);
+            if r >= CONTACT_RAW {
                 any = true;
                 s.contact_frames[i] += 1;
                 if s.first_contact_s[i].is_none() {
@@ -479,8 +541,8 @@ pub fn run_with_controller<C: Controller + ?Sized>(
                 arm[c / 4] = true;
             }
         }
-        for a in 0..2 {
-            s.arm_contact_frames[a] += arm[a] as u32;
+        for (frames, touched) in s.arm_contact_frames.iter_mut().zip(arm) {
+            *frames += touched as u32;
         }
         s.both_arms_contact_frames += (arm[0] && arm[1]) as u32;
         for (k, v) in tick.targets.iter().enumerate() {
@@ -489,7 +551,11 @@ pub fn run_with_controller<C: Controller + ?Sized>(
         if let Some(recs) = out.records.as_mut() {
             recs.push(FrameRecord {
                 t_s: t,
-                links: world.link_poses().iter().map(PoseRecord::from_iso).collect(),
+                links: world
+                    .link_poses()
+                    .iter()
+                    .map(PoseRecord::from_iso)
+                    .collect(),
                 segments: partner
                     .segment_poses(&world.physics)
                     .iter()
@@ -500,7 +566,10 @@ pub fn run_with_controller<C: Controller + ?Sized>(
                     })
                     .collect(),
                 keypoints_3d: kp3.iter().map(|p| [p.x, p.y, p.z]).collect(),
-                keypoints_px: keypoints.iter().map(|k| [k.x_px, k.y_px, k.confidence]).collect(),
+                keypoints_px: keypoints
+                    .iter()
+                    .map(|k| [k.x_px, k.y_px, k.confidence])
+                    .collect(),
                 sensors: raw.to_vec(),
                 reference_q: cmd.reference_q.to_vec(),
                 reference_force: cmd.reference_force.to_vec(),

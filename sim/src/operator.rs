@@ -11,7 +11,9 @@
 //!    [`OperatorConfig::raise_distance_m`] while approaching → raise the arms to an
 //!    open embrace over [`OperatorConfig::raise_duration_s`].
 //! 2. Cue: contact on the chest or back (any pad above
-//!    [`OperatorConfig::contact_raw`]) → close: each arm blends from the open posture
+//!    [`OperatorConfig::contact_raw`]), or the partner standing still
+//!    ([`STILL_TOL_M`] over [`STILL_WINDOW_S`]) within
+//!    [`OperatorConfig::close_distance_m`] → close: each arm blends from the open posture
 //!    towards a tight embrace at [`OperatorConfig::close_rate_per_s`] until one of its
 //!    channels reads contact, then holds the posture and squeezes.
 //! 3. Squeeze: channel `c`'s reference force is
@@ -44,6 +46,13 @@ use crate::partner::stats::{rng_stream, std_normal};
 pub const APPROACH_M: f64 = 0.05;
 /// … within this time (s).
 pub const APPROACH_WINDOW_S: f64 = 0.5;
+/// A partner counts as standing still when its distance varied by less than this (m)
+/// …
+pub const STILL_TOL_M: f64 = 0.02;
+/// … over this time (s). Judged on its own short window, not as "not approaching":
+/// the approach window would keep a partner who just stopped "approaching" for up to
+/// `APPROACH_WINDOW_S − APPROACH_M / speed`, delaying the close by ~0.4 s.
+pub const STILL_WINDOW_S: f64 = 0.2;
 
 /// RNG stream id of the operator's style and noise.
 pub const STREAM_OPERATOR: u64 = 0x4f50_4552; // "OPER"
@@ -70,7 +79,7 @@ pub struct OperatorConfig {
     pub raise_distance_m: f64,
     /// Time to raise the arms from rest to the open embrace (s).
     pub raise_duration_s: f64,
-    /// Partner distance below which a partner who has stopped approaching makes the
+    /// Partner distance below which a partner standing still makes the
     /// operator close even without chest/back contact (their arms already around the
     /// robot's shoulders) (m).
     pub close_distance_m: f64,
@@ -134,27 +143,111 @@ impl Default for OperatorConfig {
 impl OperatorConfig {
     /// Checks every field; errors name it.
     pub fn validate(&self) -> Result<()> {
-        check_range("operator.reaction_delay_s", self.reaction_delay_s, 0.0, 2.0, "s")?;
+        check_range(
+            "operator.reaction_delay_s",
+            self.reaction_delay_s,
+            0.0,
+            2.0,
+            "s",
+        )?;
         check_range("operator.style_spread", self.style_spread, 0.0, 0.5, "")?;
-        check_range("operator.raise_distance_m", self.raise_distance_m, 0.3, 5.0, "m")?;
-        check_range("operator.raise_duration_s", self.raise_duration_s, 0.1, 5.0, "s")?;
-        check_range("operator.close_distance_m", self.close_distance_m, 0.1, 3.0, "m")?;
-        check_range("operator.close_rate_per_s", self.close_rate_per_s, 0.05, 10.0, "1/s")?;
+        check_range(
+            "operator.raise_distance_m",
+            self.raise_distance_m,
+            0.3,
+            5.0,
+            "m",
+        )?;
+        check_range(
+            "operator.raise_duration_s",
+            self.raise_duration_s,
+            0.1,
+            5.0,
+            "s",
+        )?;
+        check_range(
+            "operator.close_distance_m",
+            self.close_distance_m,
+            0.1,
+            3.0,
+            "m",
+        )?;
+        check_range(
+            "operator.close_rate_per_s",
+            self.close_rate_per_s,
+            0.05,
+            10.0,
+            "1/s",
+        )?;
         check_range("operator.contact_raw", self.contact_raw, 0.5, 100.0, "raw")?;
-        check_range("operator.base_force_raw", self.base_force_raw, 0.0, 255.0, "raw")?;
+        check_range(
+            "operator.base_force_raw",
+            self.base_force_raw,
+            0.0,
+            255.0,
+            "raw",
+        )?;
         check_range("operator.match_gain", self.match_gain, 0.0, 5.0, "")?;
         for (i, w) in self.channel_weights.iter().enumerate() {
             check_range(&format!("operator.channel_weights[{i}]"), *w, 0.0, 2.0, "")?;
         }
-        check_range("operator.max_force_raw", self.max_force_raw, 1.0, 255.0, "raw")?;
-        check_range("operator.force_time_constant_s", self.force_time_constant_s, 0.0, 5.0, "s")?;
-        check_range("operator.force_noise_raw", self.force_noise_raw, 0.0, 50.0, "raw")?;
-        check_range("operator.force_noise_time_s", self.force_noise_time_s, 0.01, 10.0, "s")?;
-        check_range("operator.release_fraction", self.release_fraction, 0.0, 1.0, "")?;
+        check_range(
+            "operator.max_force_raw",
+            self.max_force_raw,
+            1.0,
+            255.0,
+            "raw",
+        )?;
+        check_range(
+            "operator.force_time_constant_s",
+            self.force_time_constant_s,
+            0.0,
+            5.0,
+            "s",
+        )?;
+        check_range(
+            "operator.force_noise_raw",
+            self.force_noise_raw,
+            0.0,
+            50.0,
+            "raw",
+        )?;
+        check_range(
+            "operator.force_noise_time_s",
+            self.force_noise_time_s,
+            0.01,
+            10.0,
+            "s",
+        )?;
+        check_range(
+            "operator.release_fraction",
+            self.release_fraction,
+            0.0,
+            1.0,
+            "",
+        )?;
         check_range("operator.min_hold_s", self.min_hold_s, 0.0, 20.0, "s")?;
-        check_range("operator.retreat_margin_m", self.retreat_margin_m, 0.0, 2.0, "m")?;
-        check_range("operator.open_duration_s", self.open_duration_s, 0.1, 5.0, "s")?;
-        check_range("operator.lower_duration_s", self.lower_duration_s, 0.1, 5.0, "s")
+        check_range(
+            "operator.retreat_margin_m",
+            self.retreat_margin_m,
+            0.0,
+            2.0,
+            "m",
+        )?;
+        check_range(
+            "operator.open_duration_s",
+            self.open_duration_s,
+            0.1,
+            5.0,
+            "s",
+        )?;
+        check_range(
+            "operator.lower_duration_s",
+            self.lower_duration_s,
+            0.1,
+            5.0,
+            "s",
+        )
     }
 }
 
@@ -221,19 +314,34 @@ impl Aggregates {
         let groups = model.groups();
         let of = |prefix: &str| -> Vec<usize> {
             (0..model.sensors().len())
-                .filter(|&s| groups.get(model.sensors()[s].group).is_some_and(|g| g.starts_with(prefix)))
+                .filter(|&s| {
+                    groups
+                        .get(model.sensors()[s].group)
+                        .is_some_and(|g| g.starts_with(prefix))
+                })
                 .collect()
         };
         let chest = of("chest");
         let back = of("back");
-        let channels: [Vec<usize>; 8] = std::array::from_fn(|c| model.channel_sensors(Channel::ALL[c]));
-        if model.sensors().len() != SENSOR_COUNT || chest.is_empty() || back.is_empty() || channels.iter().any(Vec::is_empty) {
+        let channels: [Vec<usize>; 8] =
+            std::array::from_fn(|c| model.channel_sensors(Channel::ALL[c]));
+        if model.sensors().len() != SENSOR_COUNT
+            || chest.is_empty()
+            || back.is_empty()
+            || channels.iter().any(Vec::is_empty)
+        {
             return Err(Error::Invalid {
                 field: "model sensors".into(),
-                reason: format!("the operator needs {SENSOR_COUNT} sensors with chest, back and 8 channel groups"),
+                reason: format!(
+                    "the operator needs {SENSOR_COUNT} sensors with chest, back and 8 channel groups"
+                ),
             });
         }
-        Ok(Self { chest, back, channels })
+        Ok(Self {
+            chest,
+            back,
+            channels,
+        })
     }
 }
 
@@ -288,7 +396,6 @@ pub struct ScriptedOperator {
     back_touched: bool,
     contact_distance_m: f64,
     recent: VecDeque<f64>,
-    still_frames: u32,
     force: [f64; 8],
     noise: [f64; 8],
     events: OperatorEvents,
@@ -315,7 +422,12 @@ impl ScriptedOperator {
         let rest = both_arms(rest_left);
         Ok(Self {
             cfg: cfg.clone(),
-            style: OperatorStyle { reaction_delay_s: reaction, speed, force_gain, channel_gain },
+            style: OperatorStyle {
+                reaction_delay_s: reaction,
+                speed,
+                force_gain,
+                channel_gain,
+            },
             agg,
             rng,
             rest,
@@ -333,7 +445,6 @@ impl ScriptedOperator {
             back_touched: false,
             contact_distance_m: f64::INFINITY,
             recent: VecDeque::new(),
-            still_frames: 0,
             force: [0.0; 8],
             noise: [0.0; 8],
             events: OperatorEvents::default(),
@@ -395,26 +506,44 @@ impl ScriptedOperator {
             self.back_touched = true;
         }
         let cue_pressure = if self.back_touched { back } else { chest };
-        let a = if cfg.force_time_constant_s > 0.0 { 1.0 - (-dt / cfg.force_time_constant_s).exp() } else { 1.0 };
+        let a = if cfg.force_time_constant_s > 0.0 {
+            1.0 - (-dt / cfg.force_time_constant_s).exp()
+        } else {
+            1.0
+        };
         self.pressure += a * (cue_pressure - self.pressure);
         let distance = obs.partner_distance_m;
         // Approaching: closer by more than APPROACH_M over the last APPROACH_WINDOW_S
         // (standing partners sway by millimetres).
+        let window = (APPROACH_WINDOW_S / dt).round().max(1.0) as usize;
+        let still_window = (STILL_WINDOW_S / dt).round().max(1.0) as usize;
         if let Some(d) = distance {
             self.recent.push_back(d);
-            let window = (APPROACH_WINDOW_S / dt).round().max(1.0) as usize;
-            while self.recent.len() > window + 1 {
+            while self.recent.len() > window.max(still_window) + 1 {
                 self.recent.pop_front();
             }
         }
-        let approaching = match (self.recent.front(), distance) {
+        let approaching = match (
+            self.recent
+                .iter()
+                .rev()
+                .nth(window.min(self.recent.len().saturating_sub(1))),
+            distance,
+        ) {
             (Some(&old), Some(d)) => old - d > APPROACH_M,
             _ => false,
         };
-        // Stopped close in front: the partner has arrived (counted in frames).
+        // Stopped close in front: the partner has arrived. Needs a full still window
+        // of distances (a partner only just seen has not been seen standing).
         let near = distance.is_some_and(|d| d < cfg.close_distance_m);
-        self.still_frames = if near && !approaching { self.still_frames + 1 } else { 0 };
-        let arrived = body_contact || self.still_frames as f64 * dt >= 0.2;
+        let still = distance.is_some() && self.recent.len() > still_window && {
+            let last = self.recent.iter().rev().take(still_window + 1);
+            let (lo, hi) = last.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+                (lo.min(x), hi.max(x))
+            });
+            hi - lo < STILL_TOL_M
+        };
+        let arrived = body_contact || (near && still);
         let since = t - self.phase_start_s;
         let speed = self.style.speed;
 
@@ -443,7 +572,8 @@ impl ScriptedOperator {
             OperatorPhase::Squeezing => {
                 self.peak_pressure = self.peak_pressure.max(self.pressure);
                 let weak = self.pressure < cfg.release_fraction * self.peak_pressure;
-                let retreat = distance.is_some_and(|d| d > self.contact_distance_m + cfg.retreat_margin_m);
+                let retreat =
+                    distance.is_some_and(|d| d > self.contact_distance_m + cfg.retreat_margin_m);
                 if since >= cfg.min_hold_s && (weak || retreat) {
                     self.cue(OperatorPhase::Releasing, t);
                 }
@@ -477,8 +607,10 @@ impl ScriptedOperator {
         for arm in 0..2 {
             let arm_ch = &channel[4 * arm..4 * arm + 4];
             // Contact as felt this frame: an arm that loses it wraps on again.
-            self.arm_contact[arm] = matches!(self.phase, OperatorPhase::Closing | OperatorPhase::Squeezing)
-                && arm_ch.iter().any(|&f| f >= cfg.contact_raw);
+            self.arm_contact[arm] = matches!(
+                self.phase,
+                OperatorPhase::Closing | OperatorPhase::Squeezing
+            ) && arm_ch.iter().any(|&f| f >= cfg.contact_raw);
             self.posture[arm] = match self.phase {
                 OperatorPhase::Idle | OperatorPhase::Done => self.rest[arm],
                 OperatorPhase::Raising => {
@@ -490,9 +622,14 @@ impl ScriptedOperator {
                     // Finish any raise first (closing from wherever the arm is),
                     // then close until this arm feels the partner.
                     if !self.arm_contact[arm] {
-                        self.close[arm] = (self.close[arm] + cfg.close_rate_per_s * speed * dt).min(1.0);
+                        self.close[arm] =
+                            (self.close[arm] + cfg.close_rate_per_s * speed * dt).min(1.0);
                     }
-                    let target = lerp6(&self.open[arm], &self.tight[arm], smoothstep(self.close[arm]));
+                    let target = lerp6(
+                        &self.open[arm],
+                        &self.tight[arm],
+                        smoothstep(self.close[arm]),
+                    );
                     let s = smoothstep(since * speed / (0.5 * cfg.raise_duration_s));
                     lerp6(&self.from[arm], &target, s)
                 }
@@ -524,19 +661,38 @@ impl ScriptedOperator {
             } else {
                 0.0
             };
-            let tau = if squeezing { cfg.force_time_constant_s } else { 0.5 * cfg.force_time_constant_s };
-            let a = if tau > 0.0 { 1.0 - (-dt / tau).exp() } else { 1.0 };
+            let tau = if squeezing {
+                cfg.force_time_constant_s
+            } else {
+                0.5 * cfg.force_time_constant_s
+            };
+            let a = if tau > 0.0 {
+                1.0 - (-dt / tau).exp()
+            } else {
+                1.0
+            };
             self.force[c] += a * (wanted - self.force[c]);
         }
         let mut reference_force = [0.0; 8];
-        for c in 0..8 {
-            let f = if squeezing { self.force[c] + self.noise[c] } else { self.force[c] };
-            reference_force[c] = if f < 0.5 { 0.0 } else { f.min(cfg.max_force_raw) };
+        for (c, out) in reference_force.iter_mut().enumerate() {
+            let f = if squeezing {
+                self.force[c] + self.noise[c]
+            } else {
+                self.force[c]
+            };
+            *out = if f < 0.5 {
+                0.0
+            } else {
+                f.min(cfg.max_force_raw)
+            };
         }
         let mut reference_q = [0.0; 12];
         reference_q[..6].copy_from_slice(&self.posture[0]);
         reference_q[6..].copy_from_slice(&self.posture[1]);
-        Command { reference_q, reference_force }
+        Command {
+            reference_q,
+            reference_force,
+        }
     }
 }
 

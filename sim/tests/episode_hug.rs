@@ -11,7 +11,11 @@ fn model() -> RobotModel {
 
 /// Episodes start 1.4 m away (instead of 2 m) to keep the tests short.
 fn cfg() -> EpisodeConfig {
-    EpisodeConfig { start: StartPose::facing_robot(1.4), record_frames: true, ..EpisodeConfig::default() }
+    EpisodeConfig {
+        start: StartPose::facing_robot(1.4),
+        record_frames: true,
+        ..EpisodeConfig::default()
+    }
 }
 
 fn arm_max(model: &RobotModel, out: &EpisodeOutput, frame: usize, arm: usize) -> u8 {
@@ -24,25 +28,43 @@ fn arm_max(model: &RobotModel, out: &EpisodeOutput, frame: usize, arm: usize) ->
 }
 
 fn hip_x(out: &EpisodeOutput, frame: usize) -> f64 {
-    out.records.as_ref().map_or(f64::NAN, |r| r[frame].keypoints_3d[7][0])
+    out.records
+        .as_ref()
+        .map_or(f64::NAN, |r| r[frame].keypoints_3d[7][0])
 }
 
 #[test]
 fn standard_hug_end_to_end() {
     let m = model();
-    let out = run_episode(&m, &PartnerSpec::default(), Behaviour::StandardHugShort, &cfg(), 1).expect("episode");
+    let out = run_episode(
+        &m,
+        &PartnerSpec::default(),
+        Behaviour::StandardHugShort,
+        &cfg(),
+        1,
+    )
+    .expect("episode");
     let s = &out.summary;
     let ev = out.events;
     let op = ev.operator.expect("operator events");
     assert!(!s.timed_out, "did not finish in time");
     // Walks in: the mid-hip comes at least 0.6 m closer.
     let start = hip_x(&out, 0);
-    let closest = (0..out.frames()).map(|k| hip_x(&out, k)).fold(f64::INFINITY, f64::min);
+    let closest = (0..out.frames())
+        .map(|k| hip_x(&out, k))
+        .fold(f64::INFINITY, f64::min);
     assert!(start - closest > 0.6, "walked only {} m", start - closest);
     // Both arms reach contact, in the same frames, for a while; arm pads register.
-    assert!(s.both_arms_contact_frames >= 15, "both arms in contact {} frames", s.both_arms_contact_frames);
+    assert!(
+        s.both_arms_contact_frames >= 15,
+        "both arms in contact {} frames",
+        s.both_arms_contact_frames
+    );
     for arm in 0..2 {
-        let peak = s.peak_channel_raw[4 * arm..4 * arm + 4].iter().cloned().fold(0.0, f64::max);
+        let peak = s.peak_channel_raw[4 * arm..4 * arm + 4]
+            .iter()
+            .cloned()
+            .fold(0.0, f64::max);
         assert!(peak >= 25.0, "arm {arm} peak {peak} raw");
     }
     // The operator squeezes only after the partner arrived and releases after the
@@ -50,12 +72,19 @@ fn standard_hug_end_to_end() {
     let p_release = ev.partner.release_start_s.expect("partner releases");
     let o_release = op.release_s.expect("operator releases");
     assert!(op.squeeze_s.expect("squeezes") > ev.partner.walk_start_s.expect("walks"));
-    assert!(o_release >= p_release && o_release <= p_release + 2.0, "operator {o_release} vs partner {p_release}");
+    assert!(
+        o_release >= p_release && o_release <= p_release + 2.0,
+        "operator {o_release} vs partner {p_release}"
+    );
     // Forces off and no contact at the end; the partner stepped back by ≥ 0.5 m.
     let last = out.frames() - 1;
     assert!(out.operator[last].iter().all(|&f| f == 0.0));
     assert!((0..2).all(|a| arm_max(&m, &out, last, a) < CONTACT_RAW));
-    assert!(hip_x(&out, last) - closest > 0.5, "stepped back {} m", hip_x(&out, last) - closest);
+    assert!(
+        hip_x(&out, last) - closest > 0.5,
+        "stepped back {} m",
+        hip_x(&out, last) - closest
+    );
     assert!(ev.partner.done_s.is_some() && op.done_s.is_some());
     // Contact only between the partner's arrival and its departure.
     let first = ev.first_contact_s.expect("contact");
@@ -63,14 +92,24 @@ fn standard_hug_end_to_end() {
 }
 
 fn touched(out: &EpisodeOutput) -> Vec<usize> {
-    (0..61).filter(|&i| out.summary.contact_frames[i] > 0).collect()
+    (0..61)
+        .filter(|&i| out.summary.contact_frames[i] > 0)
+        .collect()
 }
 
 #[test]
 fn larger_partners_touch_earlier_and_elsewhere() {
     let m = model();
-    let big = PartnerSpec { name: "big".into(), body: BodySpec::at_percentile(Sex::Male, 0.95).expect("body"), ..PartnerSpec::default() };
-    let small = PartnerSpec { name: "small".into(), body: BodySpec::at_percentile(Sex::Female, 0.05).expect("body"), ..PartnerSpec::default() };
+    let big = PartnerSpec {
+        name: "big".into(),
+        body: BodySpec::at_percentile(Sex::Male, 0.95).expect("body"),
+        ..PartnerSpec::default()
+    };
+    let small = PartnerSpec {
+        name: "small".into(),
+        body: BodySpec::at_percentile(Sex::Female, 0.05).expect("body"),
+        ..PartnerSpec::default()
+    };
     let c = cfg();
     let b = run_episode(&m, &big, Behaviour::StandardHugShort, &c, 3).expect("big");
     let s = run_episode(&m, &small, Behaviour::StandardHugShort, &c, 3).expect("small");
@@ -84,39 +123,80 @@ fn larger_partners_touch_earlier_and_elsewhere() {
 #[test]
 fn hugging_the_air_moves_arms_but_touches_nothing() {
     let m = model();
-    let out = run_episode(&m, &PartnerSpec::default(), Behaviour::HuggingAirWithoutMoving, &cfg(), 2).expect("episode");
+    let out = run_episode(
+        &m,
+        &PartnerSpec::default(),
+        Behaviour::HuggingAirWithoutMoving,
+        &cfg(),
+        2,
+    )
+    .expect("episode");
     let recs = out.records.as_ref().expect("records");
     // The wrists travel in the world and in the image; nothing is touched.
     let wrist = |k: usize| recs[k].keypoints_3d[3];
-    let travel = (0..recs.len()).map(|k| (0..3).map(|i| (wrist(k)[i] - wrist(0)[i]).powi(2)).sum::<f64>().sqrt()).fold(0.0, f64::max);
+    let travel = (0..recs.len())
+        .map(|k| {
+            (0..3)
+                .map(|i| (wrist(k)[i] - wrist(0)[i]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .fold(0.0, f64::max);
     assert!(travel > 0.3, "wrist moved {travel} m");
-    assert!(out.summary.peak_sensor_raw.iter().all(|&r| r < CONTACT_RAW), "a sensor read contact");
+    assert!(
+        out.summary.peak_sensor_raw.iter().all(|&r| r < CONTACT_RAW),
+        "a sensor read contact"
+    );
     // The partner stays put, so the operator never engages: the robot does not move
     // (commands stay within the ~1 mrad the motors sag from their first target).
-    assert!(out.summary.joint_travel_rad < 0.01, "robot moved {} rad", out.summary.joint_travel_rad);
+    assert!(
+        out.summary.joint_travel_rad < 0.01,
+        "robot moved {} rad",
+        out.summary.joint_travel_rad
+    );
     assert!(out.operator.iter().all(|f| f.iter().all(|&x| x == 0.0)));
 }
 
 #[test]
 fn doing_nothing_produces_no_motion() {
     let m = model();
-    let c = EpisodeConfig { idle_duration_s: 3.0, ..cfg() };
-    let out = run_episode(&m, &PartnerSpec::default(), Behaviour::DoingNothing, &c, 2).expect("episode");
+    let c = EpisodeConfig {
+        idle_duration_s: 3.0,
+        ..cfg()
+    };
+    let out =
+        run_episode(&m, &PartnerSpec::default(), Behaviour::DoingNothing, &c, 2).expect("episode");
     let recs = out.records.as_ref().expect("records");
     let moved = recs
         .iter()
-        .flat_map(|r| r.keypoints_3d.iter().zip(&recs[0].keypoints_3d).map(|(a, b)| (0..3).map(|i| (a[i] - b[i]).abs()).fold(0.0, f64::max)))
+        .flat_map(|r| {
+            r.keypoints_3d
+                .iter()
+                .zip(&recs[0].keypoints_3d)
+                .map(|(a, b)| (0..3).map(|i| (a[i] - b[i]).abs()).fold(0.0, f64::max))
+        })
         .fold(0.0, f64::max);
     assert!(moved < 0.01, "keypoints moved {moved} m");
     assert!(out.summary.peak_sensor_raw.iter().all(|&r| r < CONTACT_RAW));
-    assert!(out.summary.joint_travel_rad < 0.01, "robot moved {} rad", out.summary.joint_travel_rad);
-    assert!((out.summary.duration_s - 3.5).abs() < 0.05, "length {}", out.summary.duration_s);
+    assert!(
+        out.summary.joint_travel_rad < 0.01,
+        "robot moved {} rad",
+        out.summary.joint_travel_rad
+    );
+    assert!(
+        (out.summary.duration_s - 3.5).abs() < 0.05,
+        "length {}",
+        out.summary.duration_s
+    );
 }
 
 #[test]
 fn same_seed_same_episode_other_seed_other_episode() {
     let m = model();
-    let c = EpisodeConfig { record_frames: false, ..cfg() };
+    let c = EpisodeConfig {
+        record_frames: false,
+        ..cfg()
+    };
     let spec = PartnerSpec::default();
     let a = run_episode(&m, &spec, Behaviour::StandardHugShort, &c, 11).expect("a");
     let b = run_episode(&m, &spec, Behaviour::StandardHugShort, &c, 11).expect("b");

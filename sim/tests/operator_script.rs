@@ -23,28 +23,46 @@ fn obs(model: &RobotModel, frame: usize, distance: f64, sensors: [u8; 61]) -> Fr
 
 fn indices(model: &RobotModel, prefix: &str) -> Vec<usize> {
     let g = model.groups();
-    (0..61).filter(|&i| g[model.sensors()[i].group].starts_with(prefix)).collect()
+    (0..61)
+        .filter(|&i| g[model.sensors()[i].group].starts_with(prefix))
+        .collect()
 }
 
 /// A scripted partner: approaches from 2.0 m at 0.5 m/s to 0.3 m, presses the chest and
 /// back with `press` raw from 4 s to 7 s, then backs away. Arm pads read 40 once the
 /// operator is squeezing or closing.
-fn script(model: &RobotModel, op: &mut ScriptedOperator, seconds: f64, press: u8) -> Vec<(f64, OperatorPhase, [f64; 8], [f64; 12])> {
+fn script(
+    model: &RobotModel,
+    op: &mut ScriptedOperator,
+    seconds: f64,
+    press: u8,
+) -> Vec<(f64, OperatorPhase, [f64; 8], [f64; 12])> {
     let chest = indices(model, "chest");
     let back = indices(model, "back");
-    let arms: Vec<usize> = Channel::ALL.iter().flat_map(|c| model.channel_sensors(*c)).collect();
+    let arms: Vec<usize> = Channel::ALL
+        .iter()
+        .flat_map(|c| model.channel_sensors(*c))
+        .collect();
     let mut out = Vec::new();
     let frames = (seconds / SAMPLE_DT) as usize;
     for k in 0..frames {
         let t = (k + 1) as f64 * SAMPLE_DT;
-        let d = if t < 7.0 { (2.0 - 0.5 * t).max(0.3) } else { 0.3 + 0.5 * (t - 7.0) };
+        let d = if t < 7.0 {
+            (2.0 - 0.5 * t).max(0.3)
+        } else {
+            0.3 + 0.5 * (t - 7.0)
+        };
         let mut s = [0u8; 61];
         if (4.0..7.0).contains(&t) {
             for &i in chest.iter().chain(&back) {
                 s[i] = press;
             }
         }
-        if matches!(op.phase(), OperatorPhase::Closing | OperatorPhase::Squeezing) && t < 7.2 {
+        if matches!(
+            op.phase(),
+            OperatorPhase::Closing | OperatorPhase::Squeezing
+        ) && t < 7.2
+        {
             for &i in &arms {
                 s[i] = 40;
             }
@@ -58,20 +76,29 @@ fn script(model: &RobotModel, op: &mut ScriptedOperator, seconds: f64, press: u8
 #[test]
 fn cues_are_answered_after_the_reaction_delay() {
     let model = RobotModel::builtin().expect("model");
-    let cfg = OperatorConfig { style_spread: 0.0, ..OperatorConfig::default() };
+    let cfg = OperatorConfig {
+        style_spread: 0.0,
+        ..OperatorConfig::default()
+    };
     let mut op = ScriptedOperator::new(&model, &cfg, 5).expect("operator");
     let trace = script(&model, &mut op, 10.0, 60);
     let ev = *op.events();
     // At 0.5 m/s the partner has come 5 cm closer (APPROACH_M) after 0.1 s, and is
     // below 1.9 m from t = 0.2 s: the raise follows one reaction delay later.
     let raise = ev.raise_s.expect("raises");
-    assert!((raise - (0.2 + cfg.reaction_delay_s)).abs() <= 2.0 * SAMPLE_DT, "raise at {raise}");
+    assert!(
+        (raise - (0.2 + cfg.reaction_delay_s)).abs() <= 2.0 * SAMPLE_DT,
+        "raise at {raise}"
+    );
     // The partner stops at 0.3 m at t = 3.4 s (inside close_distance_m): after 0.2 s
     // standing still plus one reaction delay the operator closes (before the body
     // contact at 4 s would have cued it).
     let close = ev.close_s.expect("closes");
     let want = 3.4 + 0.2 + cfg.reaction_delay_s;
-    assert!((close - want).abs() <= 2.0 * SAMPLE_DT, "close at {close}, want {want}");
+    assert!(
+        (close - want).abs() <= 2.0 * SAMPLE_DT,
+        "close at {close}, want {want}"
+    );
     let squeeze = ev.squeeze_s.expect("squeezes");
     // Pressure drops at 7 s → release after the smoothing and the delay, within 1 s.
     let release = ev.release_s.expect("releases");
@@ -88,11 +115,22 @@ fn cues_are_answered_after_the_reaction_delay() {
         }
         assert!(max <= cfg.max_force_raw);
     }
-    let hold: Vec<f64> = trace.iter().filter(|x| x.0 > squeeze + 1.0 && x.0 < 7.0).map(|x| x.2[0]).collect();
-    assert!(!hold.is_empty() && hold.iter().all(|&f| f > 0.5 * cfg.base_force_raw), "hold forces {hold:?}");
+    let hold: Vec<f64> = trace
+        .iter()
+        .filter(|x| x.0 > squeeze + 1.0 && x.0 < 7.0)
+        .map(|x| x.2[0])
+        .collect();
+    assert!(
+        !hold.is_empty() && hold.iter().all(|&f| f > 0.5 * cfg.base_force_raw),
+        "hold forces {hold:?}"
+    );
     // Arms open (the open posture) before contact, back at rest at the end.
     let before = trace.iter().find(|x| x.0 > 3.5).expect("frame");
-    assert!((before.3[0] - OPEN_LEFT[0]).abs() < 1e-9, "left j1 {} before contact", before.3[0]);
+    assert!(
+        (before.3[0] - OPEN_LEFT[0]).abs() < 1e-9,
+        "left j1 {} before contact",
+        before.3[0]
+    );
     let rest = model.rest_q();
     let last = trace.last().expect("frames").3;
     let l1 = model.arm_dofs(robots::Side::Left)[0];
@@ -102,18 +140,29 @@ fn cues_are_answered_after_the_reaction_delay() {
 #[test]
 fn harder_partner_pressure_gets_a_harder_squeeze() {
     let model = RobotModel::builtin().expect("model");
-    let cfg = OperatorConfig { style_spread: 0.0, force_noise_raw: 0.0, ..OperatorConfig::default() };
+    let cfg = OperatorConfig {
+        style_spread: 0.0,
+        force_noise_raw: 0.0,
+        ..OperatorConfig::default()
+    };
     let mean_hold = |press: u8| {
         let mut op = ScriptedOperator::new(&model, &cfg, 5).expect("operator");
         let trace = script(&model, &mut op, 7.0, press);
-        let v: Vec<f64> = trace.iter().filter(|x| x.0 > 6.0 && x.0 < 7.0).map(|x| x.2[1]).collect();
+        let v: Vec<f64> = trace
+            .iter()
+            .filter(|x| x.0 > 6.0 && x.0 < 7.0)
+            .map(|x| x.2[1])
+            .collect();
         v.iter().sum::<f64>() / v.len() as f64
     };
     let (soft, hard) = (mean_hold(20), mean_hold(100));
     // Oracle: the steady reference is style · (base + gain · P); with unit style the
     // difference is gain · ΔP · weight (forearm distal weight 1.0), after smoothing.
     let want = cfg.match_gain * 80.0 * cfg.channel_weights[1];
-    assert!((hard - soft - want).abs() < 0.1 * want, "soft {soft}, hard {hard}, want Δ {want}");
+    assert!(
+        (hard - soft - want).abs() < 0.1 * want,
+        "soft {soft}, hard {hard}, want Δ {want}"
+    );
 }
 
 #[test]
@@ -122,11 +171,68 @@ fn style_and_noise_follow_the_seed() {
     let cfg = OperatorConfig::default();
     let run = |seed| {
         let mut op = ScriptedOperator::new(&model, &cfg, seed).expect("operator");
-        script(&model, &mut op, 8.0, 60).into_iter().map(|x| x.2).collect::<Vec<_>>()
+        script(&model, &mut op, 8.0, 60)
+            .into_iter()
+            .map(|x| x.2)
+            .collect::<Vec<_>>()
     };
     assert_eq!(run(1), run(1));
     assert_ne!(run(1), run(2));
-    assert!(OperatorConfig { reaction_delay_s: -1.0, ..cfg.clone() }.validate().is_err());
-    let e = OperatorConfig { max_force_raw: 900.0, ..cfg }.validate().unwrap_err().to_string();
+    assert!(
+        OperatorConfig {
+            reaction_delay_s: -1.0,
+            ..cfg.clone()
+        }
+        .validate()
+        .is_err()
+    );
+    let e = OperatorConfig {
+        max_force_raw: 900.0,
+        ..cfg
+    }
+    .validate()
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("max_force_raw"), "{e}");
+}
+
+/// Runs the operator on a distance script with no sensor contact at all.
+fn distance_only(
+    model: &RobotModel,
+    op: &mut ScriptedOperator,
+    seconds: f64,
+    d: impl Fn(f64) -> f64,
+) {
+    for k in 0..(seconds / SAMPLE_DT) as usize {
+        let t = (k + 1) as f64 * SAMPLE_DT;
+        op.tick(&obs(model, k, d(t), [0u8; 61])).expect("tick");
+    }
+}
+
+#[test]
+fn swaying_partner_is_seen_standing_but_not_approaching() {
+    let model = RobotModel::builtin().expect("model");
+    let cfg = OperatorConfig {
+        style_spread: 0.0,
+        ..OperatorConfig::default()
+    };
+    let sway = |t: f64| 0.004 * (2.0 * std::f64::consts::PI * 1.2 * t).sin();
+    // Standing 1.5 m away (inside raise_distance_m), swaying ±4 mm: never approaching.
+    let mut op = ScriptedOperator::new(&model, &cfg, 5).expect("operator");
+    distance_only(&model, &mut op, 5.0, |t| 1.5 + sway(t));
+    println!("standing at 1.5 m: events {:?}", op.events());
+    assert_eq!(op.events().raise_s, None);
+    assert_eq!(op.phase(), OperatorPhase::Idle);
+    // Walks in at 0.5 m/s from 1.5 m, stops at 0.5 m at t = 2 s and sways: seen
+    // standing still 0.2 s later (minus the STILL_TOL_M slack), closes one reaction
+    // delay after that, without any contact.
+    let mut op = ScriptedOperator::new(&model, &cfg, 5).expect("operator");
+    distance_only(&model, &mut op, 4.0, |t| (1.5 - 0.5 * t).max(0.5) + sway(t));
+    let close = op.events().close_s.expect("closes on a standing partner");
+    let want = 2.0 + 0.2 + cfg.reaction_delay_s;
+    println!("walk in and sway: close at {close:.3} s, want {want:.3} s");
+    assert!(
+        (close - want).abs() <= 3.0 * SAMPLE_DT,
+        "close at {close}, want {want}"
+    );
 }
