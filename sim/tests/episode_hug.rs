@@ -1,5 +1,6 @@
 //! Episodes in the physics world: a standard hug end to end, partner size changing
-//! where and when contact happens, the edge cases' signatures, determinism.
+//! where and when contact happens, the signatures of all five edge cases (doing nothing,
+//! the two delays, hugging the air, hugging without contact), determinism.
 
 use robots::{Channel, RobotModel};
 use sim::episode::{CONTACT_RAW, EpisodeConfig, EpisodeOutput, run_episode};
@@ -204,4 +205,118 @@ fn same_seed_same_episode_other_seed_other_episode() {
     let d = run_episode(&m, &spec, Behaviour::StandardHugShort, &c, 12).expect("d");
     assert_ne!(a.sensors, d.sensors);
     assert_ne!(a.pose, d.pose);
+}
+
+fn group_max(m: &RobotModel, out: &EpisodeOutput, prefix: &str) -> u8 {
+    let g = m.groups();
+    (0..61)
+        .filter(|&i| g[m.sensors()[i].group].starts_with(prefix))
+        .map(|i| out.summary.peak_sensor_raw[i])
+        .max()
+        .unwrap_or(0)
+}
+
+#[test]
+fn delays_postpone_the_hug_by_the_edge_delay() {
+    let m = model();
+    let spec = PartnerSpec::default();
+    let delay = spec.habits.edge_delay_s;
+    // From the standard 2 m: starting closer, the partner reaches the robot while
+    // still raising its arms and a pause "after raising the arms" never happens.
+    let c = EpisodeConfig {
+        record_frames: false,
+        start: StartPose::standard(),
+        ..cfg()
+    };
+    let base = run_episode(&m, &spec, Behaviour::StandardHugShort, &c, 4).expect("standard");
+    let before =
+        run_episode(&m, &spec, Behaviour::DelayBeforeHugging, &c, 4).expect("delay before");
+    let after =
+        run_episode(&m, &spec, Behaviour::DelayAfterRaisingArms, &c, 4).expect("delay after");
+    let contact = |o: &EpisodeOutput| o.events.first_contact_s.expect("sensor contact");
+    let raise = |o: &EpisodeOutput| {
+        o.events
+            .operator
+            .and_then(|e| e.raise_s)
+            .expect("operator raises")
+    };
+    for (n, o) in [
+        ("standard", &base),
+        ("delay before", &before),
+        ("delay after raising", &after),
+    ] {
+        println!(
+            "{n}: walk {:?}, arms up {:?}, partner contact {:?}, first sensor contact {:.2} s, operator raise {:.2} s, both arms {} frames",
+            o.events.partner.walk_start_s,
+            o.events.partner.arm_raise_end_s,
+            o.events.partner.contact_s,
+            contact(o),
+            raise(o),
+            o.summary.both_arms_contact_frames
+        );
+    }
+    // Delay before hugging: the walk starts about one edge delay late (trial noise
+    // scales it), and the operator's raise and the contact shift with it.
+    let w0 = base.events.partner.walk_start_s.expect("walks");
+    let shift = before.events.partner.walk_start_s.expect("walks") - w0;
+    assert!(
+        shift > 0.7 * delay && shift < 1.5 * delay,
+        "walk start shifted {shift} s"
+    );
+    assert!((contact(&before) - contact(&base) - shift).abs() < 0.5);
+    assert!((raise(&before) - raise(&base) - shift).abs() < 0.5);
+    // Delay after raising the arms: the walk starts on time, the contact comes at
+    // least ~one edge delay after the arms are up.
+    let a = after.events.partner;
+    assert!((a.walk_start_s.expect("walks") - w0).abs() < 0.3);
+    let up = a.arm_raise_end_s.expect("arms up");
+    let touch = a.contact_s.expect("partner contact");
+    assert!(
+        touch > up + 0.7 * delay,
+        "arms up at {up} s, contact at {touch} s"
+    );
+    assert!(contact(&after) > contact(&base) + 0.7 * delay);
+    // Both still end in a hug that reaches both arms (its length is not the point).
+    for o in [&before, &after] {
+        assert!(
+            o.summary.both_arms_contact_frames >= 5,
+            "both arms {} frames",
+            o.summary.both_arms_contact_frames
+        );
+        assert!(!o.summary.timed_out);
+    }
+}
+
+#[test]
+fn hugging_without_contact_leaves_the_robots_back_untouched() {
+    let m = model();
+    let out = run_episode(
+        &m,
+        &PartnerSpec::default(),
+        Behaviour::HuggingWithoutContact,
+        &cfg(),
+        2,
+    )
+    .expect("episode");
+    let recs = out.records.as_ref().expect("records");
+    let start = hip_x(&out, 0);
+    let closest = (0..out.frames())
+        .map(|k| hip_x(&out, k))
+        .fold(f64::INFINITY, f64::min);
+    // Wrists: how far behind the robot's front (x of the mid-hip at its closest) they reach.
+    let wrist_x = recs
+        .iter()
+        .map(|r| r.keypoints_3d[3][0].min(r.keypoints_3d[6][0]))
+        .fold(f64::INFINITY, f64::min);
+    let (back, chest) = (group_max(&m, &out, "back"), group_max(&m, &out, "chest"));
+    println!(
+        "walked {:.2} m, closest hip {closest:.2} m, wrists down to x = {wrist_x:.2} m, peak back {back} raw, chest {chest} raw, partner contact {:?}, operator {:?}",
+        start - closest,
+        out.events.partner.contact_s,
+        out.events.operator
+    );
+    assert!(start - closest > 0.4, "walked only {} m", start - closest);
+    assert!(out.events.partner.contact_s.is_none());
+    // The partner's arms never press the robot's back.
+    assert!(back < CONTACT_RAW, "back read {back} raw");
 }
