@@ -1,4 +1,5 @@
-//! `hugbench generate --out DIR [--preset quick|paper] [--seed N] [--partners FILE] [--jobs N]`.
+//! `hugbench generate --out DIR [--preset quick|paper] [--seed N] [--partners FILE] [--jobs N]
+//! [--record]`.
 //!
 //! Optional `--config` tables: `[episode]` (`sim::episode::EpisodeConfig`) and
 //! `[keep]` (`generate::KeepCriterion`).
@@ -10,7 +11,7 @@ use robots::RobotModel;
 
 use super::Preset;
 use crate::cli::Common;
-use crate::generate::{KeepCriterion, Protocol, generate};
+use crate::generate::{GenerateOptions, KeepCriterion, Protocol, generate_with};
 
 /// Arguments of `hugbench generate`.
 #[derive(Debug, clap::Args)]
@@ -24,6 +25,10 @@ pub struct Args {
     /// Partner specs (TOML from `hugbench partners sample`) instead of the preset's
     #[arg(long, value_name = "FILE")]
     pub partners: Option<PathBuf>,
+    /// Also keep each demo's episode recording, `DIR/demos/<id>/episode.jsonl` (for
+    /// `hugbench render --episode`)
+    #[arg(long)]
+    pub record: bool,
 }
 
 /// Runs the command.
@@ -44,9 +49,12 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
     let keep: KeepCriterion = common.config_section("keep")?;
     let pool = common.pool()?;
     let bar = common.progress("generate");
-    let r = generate(&args.out, &model, &protocol, &keep, &pool, &bar)?;
+    let opts = GenerateOptions {
+        record: args.record,
+    };
+    let r = generate_with(&args.out, &model, &protocol, &keep, opts, &pool, &bar)?;
     common.say(&format!(
-        "generate: {} demos ({} kept, {} dropped, {} reused), mean length {:.1} s, {:.0} s simulated in {:.1} s wall -> {}",
+        "generate: {} demos ({} kept, {} dropped, {} reused), mean length {:.1} s, {:.0} s simulated in {:.1} s wall on {} threads ({:.1}x real time per thread) -> {}",
         r.demos,
         r.kept,
         r.dropped,
@@ -54,7 +62,34 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
         r.mean_length_s,
         r.simulated_s,
         r.wall_s,
+        r.threads,
+        r.real_time_factor_per_thread(),
         args.out.display()
     ));
+    // Spatial sparsity: how many pads ever read contact, and how often.
+    let touched = r
+        .sensor_contact_fraction
+        .iter()
+        .filter(|(_, f)| *f > 0.0)
+        .count();
+    let mut by_frames = r.sensor_contact_frame_fraction.clone();
+    by_frames.sort_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+    let mean = by_frames.iter().map(|x| x.1).sum::<f64>() / by_frames.len().max(1) as f64;
+    common.say(&format!(
+        "generate: {touched} of {} sensors read contact in some kept demo; mean contact frame fraction {:.3}",
+        by_frames.len(),
+        mean
+    ));
+    let demos_frac: std::collections::BTreeMap<&str, f64> = r
+        .sensor_contact_fraction
+        .iter()
+        .map(|(n, f)| (n.as_str(), *f))
+        .collect();
+    for (name, f) in by_frames.iter().filter(|x| x.1 > 0.0) {
+        common.say(&format!(
+            "  {name:<28} frames {f:.3}  demos {:.2}",
+            demos_frac.get(name.as_str()).copied().unwrap_or(0.0)
+        ));
+    }
     Ok(())
 }

@@ -38,7 +38,11 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
         PartnersCommand::Sample(a) => {
             let specs = sim::partner::sample_population(a.n, common.seed())?;
             sim::partner::write_partners(&a.out, &specs)?;
-            common.say(&format!("partners: {} specs -> {}", specs.len(), a.out.display()));
+            common.say(&format!(
+                "partners: {} specs -> {}",
+                specs.len(),
+                a.out.display()
+            ));
             Ok(())
         }
     }

@@ -103,6 +103,7 @@ fn dataset_stage(
         out: data_dir.to_path_buf(),
         preset: args.preset,
         partners: None,
+        record: false,
     };
     super::generate::run(&gen_args, common)?;
     Ok((DataSource::Generated, cmd))

@@ -11,7 +11,15 @@
 //!   demos/<id>/joints.npy    T×12 float64  joint commands, rad
 //!   demos/<id>/operator.npy  T×8  float64  raw operator channel forces
 //!   demos/<id>/meta.json     JSON object (see below)
+//!   demos/<id>/episode.jsonl optional, `generate --record` only: the episode recording
 //! ```
+//!
+//! `episode.jsonl` is a `sim::record` file (format `hugbench-episode`, JSON Lines:
+//! header with robot, partner and camera geometry; one line per 30 Hz frame with
+//! joint angles, link and segment poses, the 61 raw sensors, the 8 camera keypoints,
+//! the partner phase, the 12 joint and 8 force commands; a trailer with the frame
+//! count). It holds the same frames as the arrays and is what `hugbench render
+//! --episode` draws. Loading a dataset ignores it.
 //!
 //! Every array is 2-D, C order, row `t` = frame `t` sampled at 30 Hz; all arrays of a
 //! demo have the same number of rows T ≥ 2. Pose keypoints are OpenPose BODY_25 indices
@@ -104,6 +112,9 @@ pub const JOINTS_FILE: &str = "joints.npy";
 pub const OPERATOR_FILE: &str = "operator.npy";
 /// Per-demo metadata.
 pub const META_FILE: &str = "meta.json";
+/// Optional per-demo episode recording (`hugbench generate --record`), not part of
+/// the dataset proper: loading neither needs nor reads it.
+pub const RECORDING_FILE: &str = "episode.jsonl";
 
 /// The 16 pose column names (`neck_x`, `neck_y`, …, `mid_hip_y`).
 pub fn pose_dof_names() -> Vec<String> {

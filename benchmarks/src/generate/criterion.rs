@@ -27,7 +27,10 @@ pub struct KeepCriterion {
 
 impl Default for KeepCriterion {
     fn default() -> Self {
-        Self { min_peak_channel_raw: 25.0, min_both_arms_s: 0.5 }
+        Self {
+            min_peak_channel_raw: 25.0,
+            min_both_arms_s: 0.5,
+        }
     }
 }
 
@@ -39,15 +42,24 @@ impl KeepCriterion {
         if peak < self.min_peak_channel_raw {
             return (
                 false,
-                format!("peak channel force {peak:.0} raw < {:.0} raw", self.min_peak_channel_raw),
+                format!(
+                    "peak channel force {peak:.0} raw < {:.0} raw",
+                    self.min_peak_channel_raw
+                ),
             );
         }
         if both_s < self.min_both_arms_s {
             return (
                 false,
-                format!("both arms in contact {both_s:.2} s < {:.2} s", self.min_both_arms_s),
+                format!(
+                    "both arms in contact {both_s:.2} s < {:.2} s",
+                    self.min_both_arms_s
+                ),
             );
         }
-        (true, format!("peak channel force {peak:.0} raw, both arms in contact {both_s:.2} s"))
+        (
+            true,
+            format!("peak channel force {peak:.0} raw, both arms in contact {both_s:.2} s"),
+        )
     }
 }

@@ -7,5 +7,10 @@ pub mod protocol;
 pub mod run;
 
 pub use criterion::KeepCriterion;
-pub use protocol::{DemoPlan, Participant, ParticipantsFile, Protocol, demo_seed, read_participants};
-pub use run::{GENERATOR_VERSION, GenerateReport, PARTICIPANTS_FILE, demo_record, dof_names, generate};
+pub use protocol::{
+    DemoPlan, Participant, ParticipantsFile, Protocol, demo_seed, read_participants,
+};
+pub use run::{
+    GENERATOR_VERSION, GenerateOptions, GenerateReport, PARTICIPANTS_FILE, demo_record, dof_names,
+    generate, generate_with,
+};

@@ -74,19 +74,29 @@ pub const NOVEL_PARTICIPANTS: usize = 2;
 /// The episode seed of demo `index`: independent of the thread count and of the
 /// other demos.
 pub fn demo_seed(master: u64, index: usize) -> u64 {
-    sim::episode::derive_seed(master ^ (index as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15), STREAM_DEMOS)
+    sim::episode::derive_seed(
+        master ^ (index as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15),
+        STREAM_DEMOS,
+    )
 }
 
 impl Protocol {
     /// The preset's protocol. `partners`, if given, replaces the sampled participants:
     /// with 3 or more specs the last two are novel and the others split the preset's
     /// demo count evenly; with 1–2 all are training participants.
-    pub fn preset(preset: Preset, seed: u64, partners: Option<Vec<PartnerSpec>>) -> Result<Protocol> {
+    pub fn preset(
+        preset: Preset,
+        seed: u64,
+        partners: Option<Vec<PartnerSpec>>,
+    ) -> Result<Protocol> {
         let (counts, mut episode): (Vec<usize>, EpisodeConfig) = match preset {
             Preset::Paper => (PAPER_DEMOS.to_vec(), EpisodeConfig::default()),
             Preset::Quick => {
                 // Start closer so each demo is a few seconds shorter.
-                let ep = EpisodeConfig { start: StartPose::facing_robot(1.4), ..EpisodeConfig::default() };
+                let ep = EpisodeConfig {
+                    start: StartPose::facing_robot(1.4),
+                    ..EpisodeConfig::default()
+                };
                 (vec![QUICK_DEMOS_EACH; QUICK_PARTICIPANTS], ep)
             }
         };
@@ -95,25 +105,42 @@ impl Protocol {
         let participants = match partners {
             None => {
                 let n = counts.len() + NOVEL_PARTICIPANTS;
-                let specs = sample_population(n, sim::episode::derive_seed(seed, STREAM_PARTICIPANTS))
-                    .map_err(|e| Error::arg("participants", e.to_string()))?;
+                let specs =
+                    sample_population(n, sim::episode::derive_seed(seed, STREAM_PARTICIPANTS))
+                        .map_err(|e| Error::arg("participants", e.to_string()))?;
                 specs
                     .into_iter()
                     .enumerate()
-                    .map(|(i, spec)| Participant { seen: i < counts.len(), demos: counts.get(i).copied().unwrap_or(0), spec })
+                    .map(|(i, spec)| Participant {
+                        seen: i < counts.len(),
+                        demos: counts.get(i).copied().unwrap_or(0),
+                        spec,
+                    })
                     .collect()
             }
             Some(specs) => {
                 if specs.is_empty() {
                     return Err(Error::arg("--partners", "the file lists no partners"));
                 }
-                let training = if specs.len() >= 3 { specs.len() - NOVEL_PARTICIPANTS } else { specs.len() };
+                let training = if specs.len() >= 3 {
+                    specs.len() - NOVEL_PARTICIPANTS
+                } else {
+                    specs.len()
+                };
                 specs
                     .into_iter()
                     .enumerate()
                     .map(|(i, spec)| {
-                        let demos = if i < training { total / training + usize::from(i < total % training) } else { 0 };
-                        Participant { seen: i < training, demos, spec }
+                        let demos = if i < training {
+                            total / training + usize::from(i < total % training)
+                        } else {
+                            0
+                        };
+                        Participant {
+                            seen: i < training,
+                            demos,
+                            spec,
+                        }
                     })
                     .collect()
             }
@@ -131,14 +158,24 @@ impl Protocol {
 
     /// Checks the participants and the episode settings.
     pub fn validate(&self) -> Result<()> {
-        self.episode.validate().map_err(|e| Error::arg("episode", e.to_string()))?;
+        self.episode
+            .validate()
+            .map_err(|e| Error::arg("episode", e.to_string()))?;
         if self.behaviours.is_empty() {
             return Err(Error::arg("behaviours", "empty"));
         }
         for (i, p) in self.participants.iter().enumerate() {
-            p.spec.validate().map_err(|e| Error::arg(format!("participant[{i}] ({})", p.spec.name), e.to_string()))?;
-            if self.participants[..i].iter().any(|q| q.spec.name == p.spec.name) {
-                return Err(Error::arg(format!("participant[{i}]"), format!("duplicate name `{}`", p.spec.name)));
+            p.spec.validate().map_err(|e| {
+                Error::arg(format!("participant[{i}] ({})", p.spec.name), e.to_string())
+            })?;
+            if self.participants[..i]
+                .iter()
+                .any(|q| q.spec.name == p.spec.name)
+            {
+                return Err(Error::arg(
+                    format!("participant[{i}]"),
+                    format!("duplicate name `{}`", p.spec.name),
+                ));
             }
         }
         Ok(())
@@ -164,7 +201,9 @@ impl Protocol {
 
     /// The participants file content.
     pub fn participants_file(&self) -> ParticipantsFile {
-        ParticipantsFile { participant: self.participants.clone() }
+        ParticipantsFile {
+            participant: self.participants.clone(),
+        }
     }
 }
 

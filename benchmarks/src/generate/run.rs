@@ -40,6 +40,18 @@ pub struct GenerateReport {
     pub wall_s: f64,
     /// Fraction of kept demos in which each sensor read contact at least once.
     pub sensor_contact_fraction: Vec<(String, f64)>,
+    /// Fraction of all frames of kept demos in which each sensor read contact (how
+    /// sparse the data is, per sensor).
+    pub sensor_contact_frame_fraction: Vec<(String, f64)>,
+    /// Threads of the pool that ran the demos.
+    pub threads: usize,
+}
+
+impl GenerateReport {
+    /// Simulated seconds per wall second per thread (timing, not a result).
+    pub fn real_time_factor_per_thread(&self) -> f64 {
+        self.simulated_s / self.wall_s.max(1e-9) / self.threads.max(1) as f64
+    }
 }
 
 /// FNV-1a 64 of a string, hex: a stable fingerprint for metadata comparison.
@@ -67,7 +79,8 @@ pub fn dof_names(model: &RobotModel) -> DofNames {
 }
 
 fn config_fingerprint(p: &Protocol) -> Result<String> {
-    let text = serde_json::to_string(&p.episode).map_err(|e| Error::arg("episode", e.to_string()))?;
+    let text =
+        serde_json::to_string(&p.episode).map_err(|e| Error::arg("episode", e.to_string()))?;
     Ok(fingerprint(&format!("{GENERATOR_VERSION}|{text}")))
 }
 
@@ -81,7 +94,12 @@ fn matrix<const N: usize, T: Copy + nalgebra::Scalar>(rows: &[[T; N]]) -> DMatri
 }
 
 /// The record of a simulated demo.
-pub fn demo_record(p: &Protocol, plan: &DemoPlan, out: &EpisodeOutput, criterion: &KeepCriterion) -> Result<DemoRecord> {
+pub fn demo_record(
+    p: &Protocol,
+    plan: &DemoPlan,
+    out: &EpisodeOutput,
+    criterion: &KeepCriterion,
+) -> Result<DemoRecord> {
     let part = &p.participants[plan.participant];
     let (kept, reason) = criterion.judge(&out.summary);
     let meta = json!({
@@ -117,22 +135,61 @@ fn reusable(p: &Protocol, plan: &DemoPlan, rec: &DemoRecord) -> Result<bool> {
         && rec.behaviour == plan.behaviour.as_str()
         && m.get("seed").and_then(Value::as_u64) == Some(plan.seed)
         && m.get("generator").and_then(Value::as_str) == Some(GENERATOR_VERSION)
-        && m.get("config_fingerprint").and_then(Value::as_str) == Some(config_fingerprint(p)?.as_str())
-        && m.get("partner_fingerprint").and_then(Value::as_str) == Some(spec_fingerprint(&part.spec)?.as_str()))
+        && m.get("config_fingerprint").and_then(Value::as_str)
+            == Some(config_fingerprint(p)?.as_str())
+        && m.get("partner_fingerprint").and_then(Value::as_str)
+            == Some(spec_fingerprint(&part.spec)?.as_str()))
+}
+
+/// Run options that do not change the dataset's arrays.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct GenerateOptions {
+    /// Also write each demo's episode recording (`demos/<id>/episode.jsonl`,
+    /// `dataset::RECORDING_FILE`), for `hugbench render`.
+    pub record: bool,
 }
 
 /// Simulates (or reuses) one demo and writes it.
-fn one_demo(dir: &Path, model: &RobotModel, p: &Protocol, plan: &DemoPlan, criterion: &KeepCriterion) -> Result<(DemoRecord, bool, f64)> {
+fn one_demo(
+    dir: &Path,
+    model: &RobotModel,
+    p: &Protocol,
+    plan: &DemoPlan,
+    criterion: &KeepCriterion,
+    opts: GenerateOptions,
+) -> Result<(DemoRecord, bool, f64)> {
+    let recording = dataset::demo_dir(dir, &plan.id).join(dataset::RECORDING_FILE);
+    // A demo is reused only with its recording when one is asked for.
     if let Ok(rec) = dataset::load_demo(dir, &plan.id)
         && reusable(p, plan, &rec)?
+        && (!opts.record || sim::record::Recording::read(&recording).is_ok())
     {
         return Ok((rec, true, 0.0));
     }
     let part = &p.participants[plan.participant];
-    let out = run_episode(model, &part.spec, plan.behaviour, &p.episode, plan.seed)
-        .map_err(|e| Error::arg(format!("demo {} ({})", plan.id, part.spec.name), e.to_string()))?;
+    let what = || format!("demo {} ({})", plan.id, part.spec.name);
+    // Recording frames costs memory only; the arrays are the same either way (the
+    // fingerprint keeps `record_frames` as configured).
+    let mut episode = p.episode.clone();
+    episode.record_frames |= opts.record;
+    let out = run_episode(model, &part.spec, plan.behaviour, &episode, plan.seed)
+        .map_err(|e| Error::arg(what(), e.to_string()))?;
     let rec = demo_record(p, plan, &out, criterion)?;
     dataset::write_demo(dir, &rec)?;
+    if opts.record
+        && let Some(frames) = &out.records
+    {
+        let description = format!(
+            "hugbench generate: demo {}, participant {}, behaviour {}, seed {}",
+            plan.id,
+            part.spec.name,
+            plan.behaviour.as_str(),
+            plan.seed
+        );
+        sim::record::Recording::from_episode(model, &episode, frames, description)
+            .and_then(|r| r.write(&recording))
+            .map_err(|e| Error::arg(what(), format!("recording: {e}")))?;
+    }
     Ok((rec, false, out.summary.duration_s))
 }
 
@@ -146,6 +203,27 @@ pub fn generate(
     pool: &rayon::ThreadPool,
     progress: &dyn Progress,
 ) -> Result<GenerateReport> {
+    generate_with(
+        dir,
+        model,
+        p,
+        criterion,
+        GenerateOptions::default(),
+        pool,
+        progress,
+    )
+}
+
+/// [`generate`] with options (e.g. episode recordings).
+pub fn generate_with(
+    dir: &Path,
+    model: &RobotModel,
+    p: &Protocol,
+    criterion: &KeepCriterion,
+    opts: GenerateOptions,
+    pool: &rayon::ThreadPool,
+    progress: &dyn Progress,
+) -> Result<GenerateReport> {
     let t0 = Instant::now();
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "create", e))?;
     dataset::mark_incomplete(dir)?;
@@ -156,7 +234,7 @@ pub fn generate(
         plans
             .par_iter()
             .map(|plan| {
-                let r = one_demo(dir, model, p, plan, criterion);
+                let r = one_demo(dir, model, p, plan, criterion, opts);
                 progress.advanced(1, &plan.id);
                 r
             })
@@ -179,10 +257,18 @@ pub fn generate(
         demos: demos.iter().map(DemoRecord::entry).collect(),
     };
     dataset::write_manifest(dir, &manifest)?;
-    Ok(report(model, &demos, reused, simulated, t0.elapsed().as_secs_f64()))
+    let mut r = report(model, &demos, reused, simulated, t0.elapsed().as_secs_f64());
+    r.threads = pool.current_num_threads();
+    Ok(r)
 }
 
-fn report(model: &RobotModel, demos: &[DemoRecord], reused: usize, simulated_s: f64, wall_s: f64) -> GenerateReport {
+fn report(
+    model: &RobotModel,
+    demos: &[DemoRecord],
+    reused: usize,
+    simulated_s: f64,
+    wall_s: f64,
+) -> GenerateReport {
     let kept: Vec<&DemoRecord> = demos.iter().filter(|d| d.kept).collect();
     let n = kept.len().max(1) as f64;
     let sensor_contact_fraction = model
@@ -192,9 +278,33 @@ fn report(model: &RobotModel, demos: &[DemoRecord], reused: usize, simulated_s: 
         .map(|(i, s)| {
             let touched = kept
                 .iter()
-                .filter(|d| d.sensors.column(i).iter().any(|&v| v >= sim::episode::CONTACT_RAW))
+                .filter(|d| {
+                    d.sensors
+                        .column(i)
+                        .iter()
+                        .any(|&v| v >= sim::episode::CONTACT_RAW)
+                })
                 .count();
             (s.name.clone(), touched as f64 / n)
+        })
+        .collect();
+    let kept_frames: usize = kept.iter().map(|d| d.frames()).sum();
+    let sensor_contact_frame_fraction = model
+        .sensors()
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let on: usize = kept
+                .iter()
+                .map(|d| {
+                    d.sensors
+                        .column(i)
+                        .iter()
+                        .filter(|&&v| v >= sim::episode::CONTACT_RAW)
+                        .count()
+                })
+                .sum();
+            (s.name.clone(), on as f64 / kept_frames.max(1) as f64)
         })
         .collect();
     let frames: usize = demos.iter().map(|d| d.frames()).sum();
@@ -203,9 +313,13 @@ fn report(model: &RobotModel, demos: &[DemoRecord], reused: usize, simulated_s: 
         kept: kept.len(),
         dropped: demos.len() - kept.len(),
         reused,
-        mean_length_s: frames as f64 / demos.len().max(1) as f64 / sim::conventions::SAMPLE_HZ as f64,
+        mean_length_s: frames as f64
+            / demos.len().max(1) as f64
+            / sim::conventions::SAMPLE_HZ as f64,
         simulated_s,
         wall_s,
         sensor_contact_fraction,
+        sensor_contact_frame_fraction,
+        threads: 1,
     }
 }
