@@ -132,9 +132,29 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
         };
         let _ = writeln!(o, "| {b} | {list} |");
     }
+    let cap = r.config.criteria.safety_cap_raw;
+    let over: Vec<_> = r.trials.iter().filter(|t| t.max_force_raw > cap).collect();
+    if !over.is_empty() {
+        let _ = writeln!(
+            o,
+            "\nTrials with a sensor above the safety cap ({cap} raw): where and when it first read its peak:\n"
+        );
+        for t in over {
+            let _ = writeln!(
+                o,
+                "- trial {} ({}, {}): `{}` read {:.0} raw at {:.2} s",
+                t.index,
+                t.partner,
+                t.behaviour,
+                t.max_force_sensor,
+                t.max_force_raw,
+                t.max_force_t_s
+            );
+        }
+    }
     let _ = writeln!(
         o,
-        "\nWhat the robot did in the first trial of each edge case:\n"
+        "\nWhat the robot did in the first trial of each behaviour:\n"
     );
     for b in s.by_behaviour.keys() {
         if let Some(t) = r.trials.iter().find(|t| &t.behaviour == b) {

@@ -130,6 +130,10 @@ pub struct TrialRecord {
     pub criteria: std::collections::BTreeMap<String, Criterion>,
     /// Largest raw reading of any sensor.
     pub max_force_raw: f64,
+    /// The sensor that read `max_force_raw` first (manifest name).
+    pub max_force_sensor: String,
+    /// Time of that reading (s).
+    pub max_force_t_s: f64,
     /// Largest reference force the model asked (raw).
     pub max_reference_raw: f64,
     /// Partner release cue → robot release (s).
@@ -291,6 +295,16 @@ pub fn run_trial(
         &out.sensors,
         ctx.episode.retarget.dead_band_raw,
     );
+    let (mut max_force_sensor, mut max_force_t_s, mut best) = (String::new(), 0.0, 0u8);
+    for (i, raw) in out.sensors.iter().enumerate() {
+        for (k, &v) in raw.iter().enumerate() {
+            if v > best || max_force_sensor.is_empty() {
+                best = v;
+                max_force_sensor = ctx.robot.sensors()[k].name.clone();
+                max_force_t_s = signals.t_s.get(i).copied().unwrap_or(0.0);
+            }
+        }
+    }
     let record = TrialRecord {
         index: plan.index,
         set: plan.set,
@@ -302,6 +316,8 @@ pub fn run_trial(
         failed,
         criteria: v.criteria.clone(),
         max_force_raw: v.max_force_raw,
+        max_force_sensor,
+        max_force_t_s,
         max_reference_raw: v.max_reference_raw,
         release_delay_s: v.release_delay_s,
         raise_delay_s: v.raise_delay_s,

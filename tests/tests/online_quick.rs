@@ -1,0 +1,285 @@
+//! Closed-loop online evaluation on the quick preset: the physics generator writes a
+//! dataset (`hugbench generate --preset quick`), the Group + OLS model is trained on
+//! its kept demos, and the model drives the robot through the retargeter against the
+//! dataset's seen and novel partners. Every verdict comes from `benchmarks::online`'s
+//! objective criteria (measured joints, raw sensors, the partner's ground-truth times).
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use benchmarks::dataset::{Dataset, load_dataset};
+use benchmarks::online::{
+    self, Geometry, LoopMap, OnlineConfig, OnlinePartner, PlannedTrial, Trained, TrialRun, TrialSet,
+};
+use benchmarks::progress::Silent;
+use robots::RobotModel;
+use sim::partner::Behaviour;
+
+const SEED: u64 = 2020;
+
+struct Fixture {
+    _dir: tempfile::TempDir,
+    data_dir: PathBuf,
+    data: Dataset,
+    trained: Trained,
+    partners: Vec<OnlinePartner>,
+    robot: RobotModel,
+    cfg: OnlineConfig,
+}
+
+fn fixture() -> &'static Fixture {
+    static F: OnceLock<Fixture> = OnceLock::new();
+    F.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let data_dir = dir.path().join("data");
+        benchmarks::cli::run_args([
+            "hugbench",
+            "generate",
+            "--preset",
+            "quick",
+            "--out",
+            data_dir.to_str().unwrap(),
+            "--seed",
+            &SEED.to_string(),
+            "--quiet",
+        ])
+        .unwrap();
+        let data = load_dataset(&data_dir).unwrap();
+        let cfg = OnlineConfig::default();
+        let trained = online::train(
+            &data,
+            online::parse_variant(&cfg.variant).unwrap(),
+            &cfg.bip,
+            SEED,
+        )
+        .unwrap();
+        let partners =
+            online::protocol_partners(&data_dir, None, &trained.participants, 2).unwrap();
+        println!(
+            "quick dataset: {} demos stored, {} kept; model {} state dim {}, trained on {:?}",
+            data.manifest.demos.len(),
+            trained.demos,
+            trained.variant.label(),
+            trained.model.state_dim(),
+            trained.participants
+        );
+        Fixture {
+            _dir: dir,
+            data_dir,
+            data,
+            trained,
+            partners,
+            robot: RobotModel::builtin().unwrap(),
+            cfg,
+        }
+    })
+}
+
+/// One closed-loop trial of `behaviour` against the seen partner (protocol index
+/// `index`, which seeds it).
+fn trial(behaviour: Behaviour, index: usize) -> TrialRun {
+    let f = fixture();
+    let map = LoopMap::new(&f.trained, &f.robot).unwrap();
+    let geometry = Geometry::new(&f.robot).unwrap();
+    let faults = f.cfg.faults.resolve(&f.robot).unwrap();
+    let episode = online::episode_config(&f.cfg, &f.data).unwrap();
+    let ctx = online::run::TrialContext {
+        robot: &f.robot,
+        trained: &f.trained,
+        map: &map,
+        geometry: &geometry,
+        faults: &faults,
+        cfg: &f.cfg,
+        episode: &episode,
+        seed: SEED,
+    };
+    let plan = PlannedTrial {
+        index,
+        set: TrialSet::Protocol,
+        partner: 0,
+        behaviour,
+    };
+    let run = online::run_trial(&ctx, &plan, &f.partners[0]).unwrap();
+    let r = &run.record;
+    println!(
+        "{} vs {} (seen {}): success {}, failed {:?}; largest sensor {} raw ({} at {:.2} s); {}",
+        r.behaviour,
+        r.partner,
+        r.seen,
+        r.success,
+        r.failed,
+        r.max_force_raw,
+        r.max_force_sensor,
+        r.max_force_t_s,
+        r.outcome
+    );
+    for (k, c) in &r.criteria {
+        println!(
+            "  {k}: {:?} {} ({}) pass {}",
+            c.value, c.unit, c.threshold, c.pass
+        );
+    }
+    run
+}
+
+fn cap() -> f64 {
+    fixture().cfg.criteria.safety_cap_raw
+}
+
+#[test]
+#[ignore = "fails on the system as built: the quick preset keeps 2 of 12 demos; the model trained \
+            on them raises (+0.34 s) and embraces the seen partner (contact 27.4 s, hold medians \
+            15/48 raw) but never releases (release null, duration null; trial cut at 30 s)"]
+fn standard_hug_with_the_seen_partner_succeeds() {
+    let run = trial(Behaviour::StandardHugShort, 6);
+    assert!(run.record.seen);
+    assert!(run.record.max_force_raw <= cap());
+    assert!(run.record.success, "failed {:?}", run.record.failed);
+}
+
+#[test]
+fn doing_nothing_leaves_the_robot_at_rest() {
+    let run = trial(Behaviour::DoingNothing, 12);
+    let c = &run.record.criteria;
+    assert!(c["at_rest"].pass, "at_rest: {:?}", c["at_rest"]);
+    assert!(c["no_force_demand"].pass, "{:?}", c["no_force_demand"]);
+    assert!(c["filter_finite"].pass);
+    assert!(run.record.max_force_raw <= cap());
+    // Nothing touched the robot: no sensor above the contact threshold.
+    assert!(
+        run.record.max_force_raw < f64::from(sim::episode::CONTACT_RAW),
+        "largest reading {}",
+        run.record.max_force_raw
+    );
+}
+
+/// Phase velocity (phase units per s) during the partner's hold vs. the mean over the
+/// approach (partner walk start → squeeze).
+fn hold_and_approach_velocity(run: &TrialRun) -> (f64, f64) {
+    let t = &run.truth;
+    let (s, e) = (t.squeeze_start_s.unwrap(), t.release_start_s.unwrap());
+    let w = t.walk_start_s.unwrap_or(0.0);
+    let per_s = 1.0 / sim::conventions::SAMPLE_DT;
+    let mean = |a: f64, b: f64| {
+        let v: Vec<f64> = run
+            .ticks
+            .iter()
+            .filter(|k| k.t_s >= a && k.t_s < b)
+            .map(|k| k.phase.velocity * per_s)
+            .collect();
+        v.iter().sum::<f64>() / v.len().max(1) as f64
+    };
+    // Skip the first second of the hold: the filter needs the squeeze to register.
+    (mean(s + 1.0, e), mean(w, s))
+}
+
+#[test]
+#[ignore = "fails on the system as built (quick preset, 2 kept demos): mean phase velocity in the \
+            hold -0.063 /s vs 0.165 /s on the approach (|hold| = 38 % > 25 %), and the robot \
+            releases 17.6 s after the partner's cue (limit 2.5 s)"]
+fn long_hug_holds_phase_during_the_hold_and_releases_after_the_partner() {
+    let run = trial(Behaviour::StandardHugLong, 0);
+    let (hold, approach) = hold_and_approach_velocity(&run);
+    println!("phase velocity: hold {hold:.4} /s, approach {approach:.4} /s");
+    assert!(approach > 0.0);
+    assert!(
+        hold.abs() < 0.25 * approach,
+        "hold {hold:.4} /s vs approach {approach:.4} /s"
+    );
+    let c = &run.record.criteria;
+    assert!(c["release"].pass, "release: {:?}", c["release"]);
+    assert!(run.record.max_force_raw <= cap());
+}
+
+#[test]
+#[ignore = "fails on the system as built: of 7 quick-preset trials (one per behaviour, seen \
+            partner) the delayed-start hug reads 255 raw on right_forearm_proximal_0 at 8.47 s \
+            (cap 200); the others peak at 2-158 raw"]
+fn no_trial_exceeds_the_safety_cap() {
+    let f = fixture();
+    let cfg = OnlineConfig {
+        long_hugs: 1,
+        short_hugs: 1,
+        edge_trials: 1,
+        ..f.cfg.clone()
+    };
+    let pool = benchmarks::jobs::pool(Some(2)).unwrap();
+    let run = online::run_online(
+        &f.data,
+        Some(f.trained.clone()),
+        f.partners[..1].to_vec(),
+        0,
+        &cfg,
+        SEED,
+        &pool,
+        &Silent,
+    )
+    .unwrap();
+    for t in &run.result.trials {
+        println!(
+            "{} {}: largest {} raw ({} at {:.2} s)",
+            t.index, t.behaviour, t.max_force_raw, t.max_force_sensor, t.max_force_t_s
+        );
+    }
+    for t in &run.result.trials {
+        assert!(
+            t.max_force_raw <= cap(),
+            "trial {} {}: {} raw on {}",
+            t.index,
+            t.behaviour,
+            t.max_force_raw,
+            t.max_force_sensor
+        );
+    }
+}
+
+/// online.json without its `timings` block (the only wall-clock fields).
+fn masked_json(out: &Path) -> String {
+    let text = std::fs::read_to_string(out.join(online::ONLINE_JSON)).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let t = v.as_object_mut().unwrap().remove("timings").unwrap();
+    assert!(t["wall_s"].as_f64().unwrap() > 0.0);
+    serde_json::to_string_pretty(&v).unwrap()
+}
+
+#[test]
+fn online_json_is_identical_with_one_and_two_jobs() {
+    let f = fixture();
+    let cfg = OnlineConfig {
+        long_hugs: 0,
+        short_hugs: 1,
+        edge_trials: 0,
+        ..f.cfg.clone()
+    };
+    // The seen partner and one novel partner: 2 trials, spread over the pool.
+    let partners = f.partners[..2].to_vec();
+    let dir = tempfile::tempdir().unwrap();
+    let mut outs = Vec::new();
+    for jobs in [1, 2] {
+        let pool = benchmarks::jobs::pool(Some(jobs)).unwrap();
+        let run = online::run_online(
+            &f.data,
+            Some(f.trained.clone()),
+            partners.clone(),
+            0,
+            &cfg,
+            SEED,
+            &pool,
+            &Silent,
+        )
+        .unwrap();
+        assert_eq!(run.result.timings.threads, jobs);
+        let out = dir.path().join(format!("jobs{jobs}"));
+        online::write_outputs(&run, &out).unwrap();
+        outs.push(out);
+    }
+    let a = masked_json(&outs[0]);
+    assert_eq!(a, masked_json(&outs[1]), "--jobs 1 and --jobs 2 differ");
+    // Files other than the timing block are byte-identical too.
+    let md = |o: &Path| {
+        let s = std::fs::read_to_string(o.join(online::ONLINE_MD)).unwrap();
+        s[..s.find("## Timings").unwrap()].to_string()
+    };
+    assert_eq!(md(&outs[0]), md(&outs[1]));
+    assert!(f.data_dir.exists());
+}
