@@ -2,7 +2,7 @@
 //! protocol, and `OUT/report.md` tying them together.
 //!
 //! Layout: `OUT/data/` (dataset), `OUT/table1/` (table1.json, table1.md, figures),
-//! `OUT/online/` (when the online protocol exists), `OUT/report.md`.
+//! `OUT/online/` (online.json, online.md, figures; not with `--synthetic`), `OUT/report.md`.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -29,6 +29,9 @@ pub struct Args {
     /// report says so)
     #[arg(long)]
     pub synthetic: bool,
+    /// Online protocol: also test N novel partners sampled across the body-size range
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub population: usize,
     /// Cross-validation folds [default: 5 for quick, 10 for paper]
     #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(2..=1000))]
     pub folds: Option<usize>,
@@ -49,14 +52,65 @@ fn default_folds(p: Preset) -> usize {
     }
 }
 
-/// The online stage. The closed-loop protocol (issue 9) fills this in: train on `data`,
-/// write into `out`, and return the markdown for the report. Until then it reports
-/// honestly that nothing was run.
-pub fn online_stage(_data: &Path, _out: &Path, _common: &Common) -> anyhow::Result<OnlineSection> {
-    Ok(OnlineSection::NotRun {
-        reason: "the closed-loop online protocol is not built yet in this version of hugbench"
-            .into(),
-    })
+/// The online stage: the closed-loop protocol ([`crate::online`]) trained on `data`'s
+/// kept demos, against its seen and novel partners (and `population` sampled ones),
+/// written into `out`; returns the report section (online.md one heading level down,
+/// figures relative to the report) and the stand-alone command. The synthetic fixture
+/// has no simulated partners, so the stage is reported as not run there.
+pub fn online_stage(
+    data: &Path,
+    out: &Path,
+    rel_out: &str,
+    population: usize,
+    source: &DataSource,
+    common: &Common,
+) -> anyhow::Result<(OnlineSection, String)> {
+    let mut command = format!(
+        "hugbench online --data {} --out {} --seed {}",
+        data.display(),
+        out.display(),
+        common.seed()
+    );
+    if population > 0 {
+        command.push_str(&format!(" --population {population}"));
+    }
+    if *source == DataSource::Synthetic {
+        return Ok((
+            OnlineSection::NotRun {
+                reason: "the dataset is the synthetic fixture (`--synthetic`), which has no simulated \
+                         partners for the robot to hug; run without `--synthetic` for the closed-loop protocol"
+                    .into(),
+            },
+            command,
+        ));
+    }
+    let cfg: crate::online::OnlineConfig = common.config_section("online")?;
+    cfg.validate()?;
+    let run = super::online::online(data, out, None, population, None, None, &cfg, common)?;
+    let md = crate::online::online_markdown(&run.result, &format!("{rel_out}/"));
+    Ok((
+        OnlineSection::Done {
+            markdown: demote_headings(&md),
+        },
+        command,
+    ))
+}
+
+/// online.md inside the report: its title dropped (the report has its own heading) and
+/// every other heading one level down.
+fn demote_headings(md: &str) -> String {
+    let mut o = String::new();
+    for line in md.lines() {
+        if line.starts_with("# ") {
+            continue;
+        }
+        if line.starts_with('#') {
+            o.push('#');
+        }
+        o.push_str(line);
+        o.push('\n');
+    }
+    o.trim_start().to_string()
 }
 
 /// Provides the dataset in `OUT/data` (or `--data`): reuse, synthesise, or generate.
@@ -151,15 +205,18 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
 
     let t = Instant::now();
     let online_dir = out.join("online");
-    let online = online_stage(&data_dir, &online_dir, common)?;
+    let (online, online_cmd) = online_stage(
+        &data_dir,
+        &online_dir,
+        "online",
+        args.population,
+        &source,
+        common,
+    )?;
     if matches!(online, OnlineSection::Done { .. }) {
         stages.push(Stage {
             name: "online".into(),
-            command: format!(
-                "hugbench online --data {} --out {} --seed {seed}",
-                data_dir.display(),
-                online_dir.display()
-            ),
+            command: online_cmd,
             wall_s: t.elapsed().as_secs_f64(),
         });
     }
@@ -177,6 +234,9 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
     }
     if let Some(f) = args.folds {
         command.push_str(&format!(" --folds {f}"));
+    }
+    if args.population > 0 {
+        command.push_str(&format!(" --population {}", args.population));
     }
     if let Some(c) = &common.config {
         command.push_str(&format!(" --config {}", c.display()));

@@ -57,7 +57,14 @@ pub fn protocol_partners(
         ));
     }
     let list = read_any(path, trained_on)?;
-    let label = path.display().to_string();
+    // The file name only: outputs must not depend on where the dataset lives.
+    let label = match partners {
+        None => format!("the dataset's {PARTICIPANTS_FILE}"),
+        Some(p) => p.file_name().map_or_else(
+            || p.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        ),
+    };
     let seen = list
         .iter()
         .find(|p| p.seen && trained_on.contains(&p.spec.name))
