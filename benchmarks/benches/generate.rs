@@ -3,13 +3,15 @@
 //!
 //! 1. Speed: one full demonstration episode — articulated partner (standard short
 //!    hug from 2 m), 61 sensors, overhead camera, scripted operator, retargeter —
-//!    on one thread; simulated seconds per wall second (real-time factor per core),
-//!    best of two runs.
+//!    on one thread; simulated seconds per second of that thread's CPU time (the
+//!    real-time factor per core, robust to other load on the machine; Linux
+//!    `/proc/thread-self/schedstat`) and per wall second, best of two runs.
 //! 2. Fidelity of a steady squeeze: the arms close at the embrace posture on a
 //!    floating 30 kg torso-sized box (free only along x), with the motors' torque
 //!    budget on a ladder; after 2 s, over 1 s: mean total pad force, its jitter
 //!    (standard deviation over mean) at the 30 Hz sample rate and per physics step,
-//!    and whether the mean grows strictly along the ladder (monotonic response).
+//!    and whether the mean grows strictly along the ladder (monotonic response),
+//!    compared with a fine reference (960 Hz, 8 iterations).
 //!
 //! Timing figures are wall-clock and vary with the machine and its load.
 
@@ -23,6 +25,8 @@ use sim::robot::{RobotWorld, SimConfig};
 
 /// (physics Hz, solver iterations) compared; the default first.
 const CONFIGS: [(u32, usize); 6] = [(240, 4), (240, 2), (240, 1), (120, 4), (120, 2), (480, 2)];
+/// Fine reference of the squeeze: (physics Hz, solver iterations).
+const REFERENCE: (u32, usize) = (960, 8);
 /// Torque budgets (fraction of the Panda's) of the squeeze ladder.
 const LADDER: [f64; 5] = [0.10, 0.15, 0.20, 0.25, 0.30];
 
@@ -34,16 +38,31 @@ fn sim_config(hz: u32, iterations: usize) -> SimConfig {
     }
 }
 
-/// (simulated s, best wall s, both-arm contact frames, peak channel raw).
-fn episode_speed(model: &RobotModel, hz: u32, iterations: usize) -> (f64, f64, u32, f64) {
+/// CPU time of the calling thread (s), if the kernel reports it.
+fn thread_cpu_s() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
+}
+
+/// One speed measurement of a full episode.
+struct Speed {
+    sim_s: f64,
+    cpu_s: f64,
+    wall_s: f64,
+    both_arms_frames: u32,
+    peak_channel_raw: f64,
+}
+
+fn episode_speed(model: &RobotModel, hz: u32, iterations: usize) -> Speed {
     let cfg = EpisodeConfig {
         sim: sim_config(hz, iterations),
         ..EpisodeConfig::default()
     };
-    let mut best = f64::INFINITY;
+    let (mut best_cpu, mut best_wall) = (f64::INFINITY, f64::INFINITY);
     let mut last = None;
     for _ in 0..2 {
-        let t0 = Instant::now();
+        let (t0, c0) = (Instant::now(), thread_cpu_s());
         let out = run_episode(
             model,
             &PartnerSpec::default(),
@@ -52,22 +71,27 @@ fn episode_speed(model: &RobotModel, hz: u32, iterations: usize) -> (f64, f64, u
             1,
         )
         .expect("episode");
-        best = best.min(t0.elapsed().as_secs_f64());
+        let wall = t0.elapsed().as_secs_f64();
+        best_wall = best_wall.min(wall);
+        best_cpu = best_cpu.min(match (c0, thread_cpu_s()) {
+            (Some(a), Some(b)) => b - a,
+            _ => wall,
+        });
         last = Some(out);
     }
     let out = last.expect("ran");
-    let peak = out
-        .summary
-        .peak_channel_raw
-        .iter()
-        .cloned()
-        .fold(0.0, f64::max);
-    (
-        out.summary.duration_s,
-        best,
-        out.summary.both_arms_contact_frames,
-        peak,
-    )
+    Speed {
+        sim_s: out.summary.duration_s,
+        cpu_s: best_cpu,
+        wall_s: best_wall,
+        both_arms_frames: out.summary.both_arms_contact_frames,
+        peak_channel_raw: out
+            .summary
+            .peak_channel_raw
+            .iter()
+            .cloned()
+            .fold(0.0, f64::max),
+    }
 }
 
 /// Steady squeeze at one torque budget: (mean N, 30 Hz jitter, per-step jitter).
@@ -133,25 +157,32 @@ fn main() {
     let model = RobotModel::builtin().expect("model");
     println!("## Episode speed (one thread, standard short hug from 2 m, seed 1)\n");
     println!(
-        "| physics Hz | solver iterations | simulated s | wall s | × real time | both-arm contact frames | peak channel raw |"
+        "| physics Hz | solver iterations | simulated s | CPU s | × real time per core (CPU) | wall s | × real time (wall) | both-arm contact frames | peak channel raw |"
     );
-    println!("|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for (hz, it) in CONFIGS {
-        let (sim_s, wall, both, peak) = episode_speed(&model, hz, it);
+        let s = episode_speed(&model, hz, it);
         println!(
-            "| {hz} | {it} | {sim_s:.2} | {wall:.3} | {:.1} | {both} | {peak:.0} |",
-            sim_s / wall
+            "| {hz} | {it} | {:.2} | {:.3} | {:.1} | {:.3} | {:.1} | {} | {:.0} |",
+            s.sim_s,
+            s.cpu_s,
+            s.sim_s / s.cpu_s,
+            s.wall_s,
+            s.sim_s / s.wall_s,
+            s.both_arms_frames,
+            s.peak_channel_raw
         );
     }
     println!(
         "\n## Steady squeeze (arms at the embrace on a floating 30 kg box; 1 s after 2 s settling)\n"
     );
     println!(
-        "| physics Hz | solver iterations | mean total pad force N per torque budget {LADDER:?} | jitter 30 Hz % | jitter per step % | monotonic | vs 240 Hz/4 % |"
+        "| physics Hz | solver iterations | mean total pad force N per torque budget {LADDER:?} | jitter 30 Hz % | jitter per step % | monotonic | vs {} Hz/{} % |",
+        REFERENCE.0, REFERENCE.1
     );
     println!("|---:|---:|---|---:|---:|---|---:|");
     let mut reference: Option<Vec<f64>> = None;
-    for (hz, it) in CONFIGS {
+    for (hz, it) in std::iter::once(REFERENCE).chain(CONFIGS) {
         let rows: Vec<(f64, f64, f64)> =
             LADDER.iter().map(|&s| squeeze(&model, hz, it, s)).collect();
         let means: Vec<f64> = rows.iter().map(|r| r.0).collect();
@@ -175,6 +206,6 @@ fn main() {
         );
     }
     println!(
-        "\n(jitter: worst over the ladder; vs 240 Hz/4: largest relative deviation of the mean over the ladder)"
+        "\n(jitter: worst over the ladder; vs the reference (first row): largest relative deviation of the mean over the ladder)"
     );
 }

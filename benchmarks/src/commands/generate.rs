@@ -31,6 +31,17 @@ pub struct Args {
     pub record: bool,
 }
 
+/// CPU time of this process so far (s): Linux `/proc/self/stat` user + system ticks at
+/// the usual 100 per second; `None` elsewhere. Timing only, never written to the data.
+fn process_cpu_s() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are fields 14, 15.
+    let rest = &text[text.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
 /// Runs the command.
 pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
     let model = RobotModel::builtin().context("built-in robot model")?;
