@@ -63,7 +63,19 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
     let opts = GenerateOptions {
         record: args.record,
     };
+    let cpu0 = process_cpu_s();
     let r = generate_with(&args.out, &model, &protocol, &keep, opts, &pool, &bar)?;
+    if let (Some(a), Some(b)) = (cpu0, process_cpu_s())
+        && b > a
+        && r.simulated_s > 0.0
+    {
+        common.say(&format!(
+            "generate: {:.1} CPU s for {:.0} simulated s: {:.1}x real time per CPU second",
+            b - a,
+            r.simulated_s,
+            r.simulated_s / (b - a)
+        ));
+    }
     common.say(&format!(
         "generate: {} demos ({} kept, {} dropped, {} reused), mean length {:.1} s, {:.0} s simulated in {:.1} s wall on {} threads ({:.1}x real time per thread) -> {}",
         r.demos,
