@@ -31,8 +31,11 @@ pub struct HugStats {
     pub wall_s: f64,
     /// Smallest distance of any joint to its nearer limit (rad; negative = outside).
     pub min_limit_margin_rad: f64,
-    /// Largest |q̇| / velocity limit over every joint and frame.
+    /// Largest |q̇| / velocity limit over every joint and frame, with its time and dof.
     pub max_velocity_ratio: f64,
+    pub max_velocity_at: (f64, usize),
+    /// Per frame: largest |q̇| / velocity limit over the joints.
+    pub velocity_ratio: Vec<f64>,
     /// Largest raw sensor reading, and the largest mean pad force (N).
     pub max_raw: u8,
     pub max_pad_n: f64,
@@ -66,10 +69,15 @@ fn kinetic_energy(world: &RobotWorld) -> f64 {
 pub fn endless_hug(seconds: f64, squeeze: Squeeze, seed: u64) -> HugStats {
     let t0 = std::time::Instant::now();
     let model = RobotModel::builtin().expect("model");
-    let cfg = EpisodeConfig {
+    let mut cfg = EpisodeConfig {
         start: StartPose::facing_robot(1.4),
         ..EpisodeConfig::default()
     };
+    if squeeze == Squeeze::AtCap {
+        // Full Panda torques: at the default quarter torques the arms cannot press
+        // a partner up to the force cap at all.
+        cfg.sim.torque_scale = 1.0;
+    }
     let mut spec = PartnerSpec::default();
     spec.habits.long_hold_s = 20.0;
     spec.habits.trial_noise = 0.0;
@@ -101,6 +109,8 @@ pub fn endless_hug(seconds: f64, squeeze: Squeeze, seed: u64) -> HugStats {
         wall_s: 0.0,
         min_limit_margin_rad: f64::INFINITY,
         max_velocity_ratio: 0.0,
+        max_velocity_at: (0.0, 0),
+        velocity_ratio: Vec::with_capacity(frames),
         max_raw: 0,
         max_pad_n: 0.0,
         saturated_frames: 0,
@@ -171,13 +181,20 @@ pub fn endless_hug(seconds: f64, squeeze: Squeeze, seed: u64) -> HugStats {
             .expect("retarget tick");
         world.set_targets(&tick.targets).expect("targets");
 
+        let mut ratio = 0.0f64;
         for d in 0..ndof {
             let l = model.limits(d);
             st.min_limit_margin_rad = st
                 .min_limit_margin_rad
                 .min((q[d] - l.lower).min(l.upper - q[d]));
-            st.max_velocity_ratio = st.max_velocity_ratio.max(qd[d].abs() / l.velocity);
+            let r = qd[d].abs() / l.velocity;
+            if r > st.max_velocity_ratio {
+                st.max_velocity_ratio = r;
+                st.max_velocity_at = (t, d);
+            }
+            ratio = ratio.max(r);
         }
+        st.velocity_ratio.push(ratio);
         let ke = kinetic_energy(&world);
         st.all_finite &= q.iter().chain(&qd).chain(&mean).all(|v| v.is_finite())
             && ke.is_finite()
@@ -205,10 +222,19 @@ impl HugStats {
             .fold(0.0, f64::max)
     }
 
+    /// Largest per-frame |q̇| / velocity limit over frames from `from_s` on.
+    pub fn max_velocity_ratio_from(&self, from_s: f64) -> f64 {
+        let k0 = ((from_s / self.simulated_s) * self.velocity_ratio.len() as f64) as usize;
+        self.velocity_ratio[k0.min(self.velocity_ratio.len())..]
+            .iter()
+            .copied()
+            .fold(0.0, f64::max)
+    }
+
     pub fn print(&self, label: &str) {
         println!(
             "{label}: {:.0} s simulated in {:.1} s wall; hold from {:?} s, final phase {:?}; both arms in contact {} of {} frames (at end: {}); \
-             joint limit margin min {:.4} rad; |qd|/limit max {:.3}; sensors max raw {} (saturated frames {}), max pad {:.1} N; \
+             joint limit margin min {:.4} rad; |qd|/limit max {:.3} (at {:.2} s, dof {}; after hold start + 5 s: {:.3}); sensors max raw {} (saturated frames {}), max pad {:.1} N; \
              kinetic energy max {:.3} J (after hold start + 5 s: {:.3} J); all finite {}",
             self.simulated_s,
             self.wall_s,
@@ -219,6 +245,9 @@ impl HugStats {
             self.both_arms_at_end,
             self.min_limit_margin_rad,
             self.max_velocity_ratio,
+            self.max_velocity_at.0,
+            self.max_velocity_at.1,
+            self.max_velocity_ratio_from(self.hold_start_s.unwrap_or(0.0) + 5.0),
             self.max_raw,
             self.saturated_frames,
             self.max_pad_n,
