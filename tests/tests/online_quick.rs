@@ -283,3 +283,55 @@ fn online_json_is_identical_with_one_and_two_jobs() {
     assert_eq!(md(&outs[0]), md(&outs[1]));
     assert!(f.data_dir.exists());
 }
+
+#[test]
+fn every_fault_preset_keeps_the_filter_finite() {
+    let f = fixture();
+    let cfg = OnlineConfig {
+        long_hugs: 0,
+        short_hugs: 1,
+        edge_trials: 0,
+        ..f.cfg.clone()
+    };
+    let list: Vec<(String, online::Faults)> = online::Faults::PRESETS
+        .iter()
+        .map(|n| (n.to_string(), online::Faults::preset(n).unwrap()))
+        .collect();
+    let dir = tempfile::tempdir().unwrap();
+    let pool = benchmarks::jobs::pool(Some(2)).unwrap();
+    let rep = online::run_faults(
+        &f.data,
+        Some(f.trained.clone()),
+        f.partners[..1].to_vec(),
+        0,
+        &cfg,
+        &list,
+        SEED,
+        &pool,
+        &Silent,
+        dir.path(),
+    )
+    .unwrap();
+    assert_eq!(rep.faults.len(), online::Faults::PRESETS.len());
+    for o in &rep.faults {
+        println!(
+            "fault {}: {}/{} success, largest true reading {} raw, {} non-finite frames, {} failed updates, failed {:?}",
+            o.name,
+            o.overall.successes,
+            o.overall.trials,
+            o.max_sensor_raw,
+            o.nonfinite_frames,
+            o.update_failures,
+            o.failures
+        );
+        assert_eq!(o.overall.trials, 1);
+        assert_eq!(o.nonfinite_frames, 0, "{}", o.name);
+        assert!(!o.failures.contains_key("filter_finite"));
+        assert!(dir.path().join(&o.dir).join(online::ONLINE_JSON).exists());
+    }
+    let md = std::fs::read_to_string(dir.path().join(online::FAULTS_MD)).unwrap();
+    assert!(md.contains("dead_back") && md.contains("occlusion_3s"));
+    let back: online::FaultReport =
+        benchmarks::io::read_json(&dir.path().join(online::FAULTS_JSON)).unwrap();
+    assert_eq!(back, rep);
+}

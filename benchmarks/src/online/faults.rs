@@ -338,3 +338,91 @@ pub fn faults_markdown(r: &FaultReport) -> String {
     }
     o
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn robot() -> RobotModel {
+        RobotModel::builtin().unwrap()
+    }
+
+    #[test]
+    fn presets_resolve_and_unknown_names_are_errors() {
+        let r = robot();
+        for name in Faults::PRESETS {
+            let f = Faults::preset(name).unwrap();
+            assert_eq!(f.is_empty(), name == "none", "{name}");
+            f.resolve(&r).unwrap();
+        }
+        let e = Faults::preset("dead_everything").unwrap_err().to_string();
+        assert!(e.contains("--fault") && e.contains("dead_back"), "{e}");
+        let bad = Faults {
+            dead: vec!["left_hand_9".into()],
+            ..Faults::default()
+        };
+        let e = bad.resolve(&r).unwrap_err().to_string();
+        assert!(
+            e.contains("online.faults.dead[0]") && e.contains("left_hand_9"),
+            "{e}"
+        );
+        let both = Faults {
+            dead: vec!["left_hand".into()],
+            stuck: vec!["left_hand_2".into()],
+            ..Faults::default()
+        };
+        assert!(
+            both.resolve(&r)
+                .unwrap_err()
+                .to_string()
+                .contains("both dead and stuck")
+        );
+        for w in [[1.0, 1.0], [-1.0, 2.0], [0.0, f64::NAN]] {
+            let f = Faults {
+                occlusions: vec![[0.0, 1.0], w],
+                ..Faults::default()
+            };
+            let e = f.resolve(&r).unwrap_err().to_string();
+            assert!(e.contains("online.faults.occlusions[1]"), "{e}");
+        }
+    }
+
+    #[test]
+    fn masks_override_exactly_the_named_sensors_and_windows() {
+        let r = robot();
+        let f = Faults {
+            dead: vec!["back_centre".into()],
+            stuck: vec!["chest_left_0".into()],
+            occlusions: vec![[2.0, 3.0]],
+        };
+        let m = f.resolve(&r).unwrap();
+        let mut raw = [7u8; SENSOR_COUNT];
+        m.apply_sensors(&mut raw);
+        for (i, s) in r.sensors().iter().enumerate() {
+            let want = if s.name.starts_with("back_centre_") {
+                0
+            } else if s.name == "chest_left_0" {
+                255
+            } else {
+                7
+            };
+            assert_eq!(raw[i], want, "{}", s.name);
+        }
+        assert_eq!(raw.iter().filter(|&&v| v == 0).count(), 5);
+        let seen = Keypoint {
+            x_px: 10.0,
+            y_px: 20.0,
+            confidence: 0.9,
+        };
+        for (t, occluded) in [(1.99, false), (2.0, true), (2.99, true), (3.0, false)] {
+            let mut kp = [seen; 3];
+            m.apply_keypoints(t, &mut kp);
+            assert_eq!(m.occluded(t), occluded);
+            let want = if occluded { Keypoint::MISSING } else { seen };
+            assert!(kp.iter().all(|k| *k == want), "t = {t}");
+        }
+        let mut raw = [7u8; SENSOR_COUNT];
+        FaultMask::none().apply_sensors(&mut raw);
+        assert!(raw.iter().all(|&v| v == 7));
+    }
+}
