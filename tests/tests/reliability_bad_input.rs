@@ -454,7 +454,7 @@ fn config_files_with_unknown_keys_or_invalid_values() {
         ]);
         assert!(line.contains(want), "{name}: {line}");
         assert!(
-            line.contains(name) || line.contains("table1"),
+            line.contains(name) && line.contains("table1"),
             "{name}: file or section not named: {line}"
         );
         assert_nothing_written(&out);

@@ -31,7 +31,14 @@ pub fn config(args_folds: Option<usize>, common: &Common) -> anyhow::Result<Tabl
     if let Some(f) = args_folds {
         cfg.folds = f;
     }
-    cfg.validate()?;
+    // Every value checked here came from the config file (--folds is range-checked
+    // by clap), so the error names that file.
+    if let Err(e) = cfg.validate() {
+        return Err(match &common.config {
+            Some(p) => anyhow::Error::from(e).context(p.display().to_string()),
+            None => e.into(),
+        });
+    }
     Ok(cfg)
 }
 
