@@ -27,6 +27,10 @@
 //!    past the contact distance by [`OperatorConfig::retreat_margin_m`] → release:
 //!    forces to zero, arms open back to the open posture, then down to rest.
 //!
+//! With the arms open, a partner standing still after touching an arm pad has
+//! arrived too (cue 2), and one that walks [`WALK_AWAY_M`] back from its closest
+//! approach without a hug makes the operator lower the arms (release, cue 4).
+//!
 //! Style and noise are drawn from the operator's seed: the same seed gives the same
 //! operator and the same noise.
 
@@ -53,6 +57,10 @@ pub const STILL_TOL_M: f64 = 0.02;
 /// the approach window would keep a partner who just stopped "approaching" for up to
 /// `APPROACH_WINDOW_S − APPROACH_M / speed`, delaying the close by ~0.4 s.
 pub const STILL_WINDOW_S: f64 = 0.2;
+
+/// A partner this much farther than its closest approach while the arms are open has
+/// walked away: the operator lowers the arms (m).
+pub const WALK_AWAY_M: f64 = 0.3;
 
 /// RNG stream id of the operator's style and noise.
 pub const STREAM_OPERATOR: u64 = 0x4f50_4552; // "OPER"
@@ -394,6 +402,10 @@ pub struct ScriptedOperator {
     pressure: f64,
     peak_pressure: f64,
     back_touched: bool,
+    /// An arm pad read contact since the arms went up (the partner met the open arms).
+    arms_touched: bool,
+    /// Closest partner distance since the arms went up (m).
+    closest_open_m: f64,
     contact_distance_m: f64,
     recent: VecDeque<f64>,
     force: [f64; 8],
@@ -443,6 +455,8 @@ impl ScriptedOperator {
             pressure: 0.0,
             peak_pressure: 0.0,
             back_touched: false,
+            arms_touched: false,
+            closest_open_m: f64::INFINITY,
             contact_distance_m: f64::INFINITY,
             recent: VecDeque::new(),
             force: [0.0; 8],
@@ -543,7 +557,16 @@ impl ScriptedOperator {
             });
             hi - lo < STILL_TOL_M
         };
-        let arrived = body_contact || (near && still);
+        let raised = matches!(self.phase, OperatorPhase::Raising | OperatorPhase::Open);
+        if raised {
+            self.arms_touched |= channel.iter().any(|&f| f >= cfg.contact_raw);
+            if let Some(d) = distance {
+                self.closest_open_m = self.closest_open_m.min(d);
+            }
+        }
+        // A partner stopped by the open arms (long arms meet the robot's hands before
+        // its chest) has arrived too, wherever it stands.
+        let arrived = body_contact || (still && (near || self.arms_touched));
         let since = t - self.phase_start_s;
         let speed = self.style.speed;
 
@@ -559,6 +582,9 @@ impl ScriptedOperator {
             OperatorPhase::Raising | OperatorPhase::Open => {
                 if arrived {
                     self.cue(OperatorPhase::Closing, t);
+                } else if distance.is_some_and(|d| d > self.closest_open_m + WALK_AWAY_M) {
+                    // The partner walks off without a hug: lower the arms.
+                    self.cue(OperatorPhase::Releasing, t);
                 }
             }
             OperatorPhase::Closing => {

@@ -236,3 +236,57 @@ fn swaying_partner_is_seen_standing_but_not_approaching() {
         "close at {close}, want {want}"
     );
 }
+
+#[test]
+fn partner_stopped_by_the_open_arms_is_embraced_and_one_walking_off_is_let_go() {
+    let model = RobotModel::builtin().expect("model");
+    let cfg = OperatorConfig {
+        style_spread: 0.0,
+        ..OperatorConfig::default()
+    };
+    let hand = model.channel_sensors(Channel::ALL[0])[0];
+    // Walks in from 2 m at 0.5 m/s and stops at 0.9 m (t = 2.2 s), beyond
+    // close_distance_m, after brushing the left hand pads (2.1–2.2 s).
+    let run = |touch: bool, leave: bool| {
+        let mut op = ScriptedOperator::new(&model, &cfg, 5).expect("operator");
+        for k in 0..(8.0 / SAMPLE_DT) as usize {
+            let t = (k + 1) as f64 * SAMPLE_DT;
+            let mut d = (2.0 - 0.5 * t).max(0.9);
+            if leave && t > 4.0 {
+                d += 0.5 * (t - 4.0);
+            }
+            let mut s = [0u8; 61];
+            if touch && (2.1..2.2).contains(&t) {
+                s[hand] = 30;
+            }
+            op.tick(&obs(&model, k, d, s)).expect("tick");
+        }
+        op
+    };
+    let touched = run(true, false);
+    let close = touched
+        .events()
+        .close_s
+        .expect("closes on a partner stopped by its arms");
+    println!("stopped by the arms at 0.9 m: close at {close:.3} s");
+    assert!(
+        (close - (2.2 + 0.2 + cfg.reaction_delay_s)).abs() <= 3.0 * SAMPLE_DT,
+        "close at {close}"
+    );
+    // Without the touch, standing at 0.9 m is not an arrival: the operator waits open.
+    let waiting = run(false, false);
+    assert_eq!(waiting.events().close_s, None);
+    assert_eq!(waiting.phase(), OperatorPhase::Open);
+    // Walking off from there: the operator lowers the arms and is done.
+    let left = run(false, true);
+    let ev = left.events();
+    println!("walked off: {ev:?}");
+    assert_eq!(ev.close_s, None);
+    let release = ev.release_s.expect("lets go");
+    // 0.3 m back at 0.5 m/s is 0.6 s after 4 s, plus the reaction delay.
+    assert!(
+        (release - (4.6 + cfg.reaction_delay_s)).abs() <= 3.0 * SAMPLE_DT,
+        "release at {release}"
+    );
+    assert_eq!(left.phase(), OperatorPhase::Done);
+}
