@@ -335,3 +335,44 @@ fn every_fault_preset_keeps_the_filter_finite() {
         benchmarks::io::read_json(&dir.path().join(online::FAULTS_JSON)).unwrap();
     assert_eq!(back, rep);
 }
+
+/// The criteria applied to the scripted teleoperator that made the demos (a reference
+/// for the model's figures): it answers the seen partner's hugs and edge cases.
+#[test]
+fn the_scripted_operator_reference_run() {
+    let f = fixture();
+    let cfg = OnlineConfig {
+        long_hugs: 1,
+        short_hugs: 1,
+        edge_trials: 1,
+        controller: "operator".into(),
+        ..f.cfg.clone()
+    };
+    let pool = benchmarks::jobs::pool(Some(2)).unwrap();
+    let run = online::run_online(
+        &f.data,
+        Some(f.trained.clone()),
+        f.partners[..1].to_vec(),
+        0,
+        &cfg,
+        SEED,
+        &pool,
+        &Silent,
+    )
+    .unwrap();
+    for t in &run.result.trials {
+        println!(
+            "operator {} {}: success {} failed {:?}; {}",
+            t.index, t.behaviour, t.success, t.failed, t.outcome
+        );
+    }
+    // Measured: the operator stays at rest and does not squeeze air; its hugs fail on
+    // safety / contact (see the report), which is why the model's rates are read beside it.
+    for t in &run.result.trials {
+        if t.behaviour == "doing_nothing" || t.behaviour == "hugging_air_without_moving" {
+            assert!(t.success, "operator {}: failed {:?}", t.behaviour, t.failed);
+        }
+    }
+    let md = online::online_markdown(&run.result, "");
+    assert!(md.contains("Reference run: the robot is driven by the scripted teleoperator"));
+}

@@ -28,6 +28,10 @@ pub struct Args {
     /// Model variant: all, mifs, group, group_ols [default: group_ols, the paper's]
     #[arg(long, value_name = "NAME")]
     pub variant: Option<String>,
+    /// Who drives the robot: bip (the model) or operator (the scripted teleoperator that
+    /// made the demos: a reference run under the same criteria) [default: bip]
+    #[arg(long, value_name = "NAME")]
+    pub controller: Option<String>,
     /// Phase look-ahead of the references (0–1) [default: 0.05]
     #[arg(long, value_name = "X")]
     pub lookahead: Option<f64>,
@@ -71,6 +75,9 @@ pub fn config(args: &Args, common: &Common) -> anyhow::Result<OnlineConfig> {
     let mut cfg: OnlineConfig = common.config_section("online")?;
     if let Some(v) = &args.variant {
         cfg.variant = v.clone();
+    }
+    if let Some(c) = &args.controller {
+        cfg.controller = c.clone();
     }
     if let Some(l) = args.lookahead {
         cfg.lookahead = l;

@@ -199,6 +199,11 @@ pub struct OnlineConfig {
     /// Perception faults applied to what the controller sees (default: none; see
     /// [`super::Faults`]).
     pub faults: super::Faults,
+    /// Who drives the robot: `bip` (the trained model, the online test proper) or
+    /// `operator` (the scripted teleoperator that generated the training demos, which
+    /// sees the partner's true distance: a reference for what the criteria give a
+    /// controller that behaves like the demonstrations; perception faults do not apply).
+    pub controller: String,
 }
 
 impl Default for OnlineConfig {
@@ -217,6 +222,7 @@ impl Default for OnlineConfig {
             tail_s: 1.0,
             criteria: CriteriaConfig::default(),
             faults: super::Faults::default(),
+            controller: "bip".into(),
         }
     }
 }
@@ -244,6 +250,12 @@ impl OnlineConfig {
     /// Checks every field; the error names the first offending one.
     pub fn validate(&self) -> Result<()> {
         parse_variant(&self.variant)?;
+        if !["bip", "operator"].contains(&self.controller.as_str()) {
+            return Err(bad(
+                "controller",
+                format!("unknown controller `{}` (bip, operator)", self.controller),
+            ));
+        }
         check("lookahead", self.lookahead, 0.0, 1.0)?;
         check("finish_phase", self.finish_phase, 0.0, 1.0)?;
         if self.long_hugs + self.short_hugs + self.edge_trials == 0 {

@@ -225,3 +225,61 @@ impl Controller for BipController {
         self.filter.phase().phase >= self.finish_phase
     }
 }
+
+/// Any controller (the scripted operator) with its trace recorded in the [`Tick`]
+/// layout, so that the same criteria judge it. It has no phase estimate: the phase
+/// fields are 0.
+pub struct Traced<C> {
+    inner: C,
+    commanded: [usize; 12],
+    trace: Vec<Tick>,
+}
+
+impl<C: Controller> Traced<C> {
+    /// Records `inner` on `robot`.
+    pub fn new(inner: C, robot: &RobotModel) -> Self {
+        Traced {
+            inner,
+            commanded: robot.commanded_dofs(),
+            trace: Vec::new(),
+        }
+    }
+
+    /// The trace, one entry per frame.
+    pub fn into_trace(self) -> Vec<Tick> {
+        self.trace
+    }
+}
+
+impl<C: Controller> Controller for Traced<C> {
+    fn tick(&mut self, obs: &FrameObs) -> sim::Result<Command> {
+        let cmd = self.inner.tick(obs)?;
+        self.trace.push(Tick {
+            t_s: obs.t_s,
+            phase: PhaseEstimate {
+                phase: 0.0,
+                phase_std: 0.0,
+                velocity: 0.0,
+                velocity_std: 0.0,
+            },
+            q: std::array::from_fn(|k| obs.q.get(self.commanded[k]).copied().unwrap_or(f64::NAN)),
+            reference_q: cmd.reference_q,
+            reference_force: cmd.reference_force,
+            update_failed: false,
+            nonfinite: cmd
+                .reference_q
+                .iter()
+                .chain(&cmd.reference_force)
+                .any(|v| !v.is_finite()),
+        });
+        Ok(cmd)
+    }
+
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+
+    fn finished(&self) -> bool {
+        self.inner.finished()
+    }
+}

@@ -60,6 +60,24 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
         r.lookahead,
         r.seed
     );
+    if r.config.controller == "operator" {
+        let _ = writeln!(
+            o,
+            "**Reference run: the robot is driven by the scripted teleoperator** (`controller = \"operator\"`), \
+             the stand-in that produced the training demonstrations, which sees the partner's true distance; \
+             the model above does not drive. The same partners, trials, seeds and criteria as the model's run: \
+             what the criteria give a controller that behaves like the demonstrations.\n"
+        );
+    }
+    let f = &r.config.faults;
+    if !f.is_empty() {
+        let _ = writeln!(
+            o,
+            "**Perception faults in this run** (applied to what the model sees, not to the physics or the \
+             criteria): dead sensors {:?}, sensors stuck at 255 {:?}, pose occlusion windows (s) {:?}.\n",
+            f.dead, f.stuck, f.occlusions
+        );
+    }
     let _ = writeln!(o, "## Success (paper protocol)\n");
     let _ = writeln!(o, "| | ours (objective criteria) | paper (subjective) |");
     let _ = writeln!(o, "|---|---|---|");

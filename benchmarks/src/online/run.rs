@@ -9,7 +9,7 @@ use sim::episode::{EpisodeConfig, run_with_controller, stream};
 use sim::partner::{Behaviour, TrialPlan};
 
 use super::config::OnlineConfig;
-use super::controller::{BipController, LoopMap, Tick};
+use super::controller::{BipController, LoopMap, Tick, Traced};
 use super::criteria::{Criterion, Geometry, Signals, judge};
 use super::partners::OnlinePartner;
 use super::train::Trained;
@@ -235,30 +235,52 @@ pub fn run_trial(
 ) -> Result<TrialRun> {
     let seed = derive_seed(ctx.seed, STREAM_TRIAL, plan.index as u64);
     let fseed = derive_seed(ctx.seed, STREAM_FILTER, plan.index as u64);
-    let mut ctrl = BipController::new(
-        &ctx.trained.model,
-        ctx.map.clone(),
-        ctx.cfg.lookahead,
-        ctx.cfg.finish_phase,
-        fseed,
-    )
-    .with_faults(ctx.faults.clone());
     let spec = &partner.spec;
-    let out = run_with_controller(
-        ctx.robot,
-        spec,
-        plan.behaviour,
-        ctx.episode,
-        seed,
-        &mut ctrl,
-    )
-    .map_err(|e| {
+    let context = |e: sim::Error| {
         Error::arg(
             format!("trial {} ({}, {})", plan.index, spec.name, plan.behaviour),
             e.to_string(),
         )
-    })?;
-    let ticks = ctrl.into_trace();
+    };
+    let (out, ticks) = if ctx.cfg.controller == "operator" {
+        // The scripted teleoperator, seeded exactly as `sim::episode::run_episode` does.
+        let op = sim::operator::ScriptedOperator::new(
+            ctx.robot,
+            &ctx.episode.operator,
+            sim::episode::derive_seed(seed, stream::OPERATOR),
+        )
+        .map_err(context)?;
+        let mut ctrl = Traced::new(op, ctx.robot);
+        let out = run_with_controller(
+            ctx.robot,
+            spec,
+            plan.behaviour,
+            ctx.episode,
+            seed,
+            &mut ctrl,
+        )
+        .map_err(context)?;
+        (out, ctrl.into_trace())
+    } else {
+        let mut ctrl = BipController::new(
+            &ctx.trained.model,
+            ctx.map.clone(),
+            ctx.cfg.lookahead,
+            ctx.cfg.finish_phase,
+            fseed,
+        )
+        .with_faults(ctx.faults.clone());
+        let out = run_with_controller(
+            ctx.robot,
+            spec,
+            plan.behaviour,
+            ctx.episode,
+            seed,
+            &mut ctrl,
+        )
+        .map_err(context)?;
+        (out, ctrl.into_trace())
+    };
     let signals = Signals::new(ctx.geometry, &out, &ticks);
     let plan_drawn = TrialPlan::draw(
         &spec.habits,
