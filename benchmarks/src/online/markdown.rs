@@ -3,6 +3,7 @@
 
 use std::fmt::Write as _;
 
+use super::run::TrialSet;
 use super::summary::{OnlineResult, Rate};
 
 fn pct(r: &Rate) -> String {
@@ -186,6 +187,56 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
         }
     }
     let g = &r.force_realisation_gap;
+    let protocol: Vec<_> = r
+        .trials
+        .iter()
+        .filter(|t| t.set == TrialSet::Protocol)
+        .collect();
+    let hugs: Vec<_> = protocol
+        .iter()
+        .filter(|t| super::summary::is_hug(&t.behaviour))
+        .collect();
+    let _ = writeln!(
+        o,
+        "\nCompletion (not a criterion): {}/{} protocol trials ran to the {:.0} s limit because the model's phase \
+         never reached {}; in {}/{} hug trials the arms were back below the raise fraction at the end, {} of them \
+         after a successful hug.",
+        protocol.iter().filter(|t| t.timed_out).count(),
+        protocol.len(),
+        r.config.max_duration_s,
+        r.config.finish_phase,
+        hugs.iter().filter(|t| t.back_at_rest_at_end).count(),
+        hugs.len(),
+        hugs.iter()
+            .filter(|t| t.back_at_rest_at_end && t.success)
+            .count()
+    );
+    let med = |v: Vec<f64>| {
+        let mut v = v;
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied()
+    };
+    let long: Vec<_> = protocol
+        .iter()
+        .filter(|t| t.behaviour == "standard_hug_long")
+        .collect();
+    if let (Some(h), Some(a)) = (
+        med(long
+            .iter()
+            .filter_map(|t| t.hold_phase_velocity_per_s)
+            .collect()),
+        med(long
+            .iter()
+            .filter_map(|t| t.approach_phase_velocity_per_s)
+            .collect()),
+    ) {
+        let _ = writeln!(
+            o,
+            "\nPhase velocity in long hugs (paper §V: the phase holds while the partner holds): median over {} trials \
+             {h:.3} /s during the hold (from 1 s after the squeeze to the release cue) vs {a:.3} /s on the approach.",
+            long.len()
+        );
+    }
     let _ = writeln!(o, "\n## Inferred vs realised force (paper Fig. 9)\n");
     let _ = writeln!(o, "{}.\n", g.definition);
     let _ = writeln!(

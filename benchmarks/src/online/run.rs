@@ -144,6 +144,15 @@ pub struct TrialRecord {
     pub duration_s: f64,
     /// Cut at the configured maximum length.
     pub timed_out: bool,
+    /// Both arms below the raise fraction at the last frame (the robot lowered its arms
+    /// again; not a success criterion, reported beside them).
+    pub back_at_rest_at_end: bool,
+    /// Mean phase velocity (phase / s) of the model from 1 s after the partner's squeeze
+    /// to its release cue (paper §V: the phase holds during a long hug), and over the
+    /// approach (walk start → squeeze) for scale. `None` without those events.
+    pub hold_phase_velocity_per_s: Option<f64>,
+    /// See `hold_phase_velocity_per_s`.
+    pub approach_phase_velocity_per_s: Option<f64>,
     /// Phase estimate at the end.
     pub final_phase: f64,
     /// Frames whose filter update failed numerically.
@@ -225,6 +234,16 @@ fn arm_gaps(
         }
         g
     })
+}
+
+/// Mean phase velocity (phase / s) over ticks in [a, b); `None` when empty.
+fn mean_velocity(ticks: &[Tick], a: f64, b: f64) -> Option<f64> {
+    let v: Vec<f64> = ticks
+        .iter()
+        .filter(|t| t.t_s >= a && t.t_s < b)
+        .map(|t| t.phase.velocity / sim::conventions::SAMPLE_DT)
+        .collect();
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
 
 /// Runs one trial in closed loop and judges it.
@@ -345,6 +364,17 @@ pub fn run_trial(
         raise_delay_s: v.raise_delay_s,
         duration_s: out.summary.duration_s,
         timed_out: out.summary.timed_out,
+        hold_phase_velocity_per_s: match (truth.squeeze_start_s, truth.release_start_s) {
+            (Some(a), Some(b)) => mean_velocity(&ticks, a + 1.0, b),
+            _ => None,
+        },
+        approach_phase_velocity_per_s: match (truth.walk_start_s, truth.squeeze_start_s) {
+            (Some(a), Some(b)) => mean_velocity(&ticks, a, b),
+            _ => None,
+        },
+        back_at_rest_at_end: signals.raise.last().is_some_and(|r| {
+            r[0] < ctx.cfg.criteria.raised_fraction && r[1] < ctx.cfg.criteria.raised_fraction
+        }),
         final_phase: last.phase,
         filter_failures: ticks.iter().filter(|t| t.update_failed).count(),
         force_gap,
