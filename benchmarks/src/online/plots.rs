@@ -10,7 +10,7 @@ use sim::partner::Behaviour;
 
 use super::OnlineRun;
 use super::run::TrialRun;
-use super::summary::{back_max, figure9_trial, left_inferred};
+use super::summary::{back_max, figure9_trial, left_inferred, pearson};
 use crate::error::{Error, Result};
 
 const SIZE: (u32, u32) = (1500, 1000);
@@ -366,11 +366,15 @@ fn draw_fig9<DB: DrawingBackend>(
         &[],
         &sp,
     )?;
+    let backs = back_max(r, back);
+    let corr = pearson(&left_inferred(r), &backs).map_or("n/a".into(), |c| format!("{c:.2}"));
     panel(
         &cells[1],
-        "largest back reading (what drives the inferred arm force)",
+        &format!(
+            "largest back reading (paper Fig. 9: a back sensor drove the arm force; here r = {corr})"
+        ),
         "raw",
-        &[line("back", PURPLE, &t, back_max(r, back).into_iter())],
+        &[line("back", PURPLE, &t, backs.into_iter())],
         &[],
         &sp,
     )
@@ -520,10 +524,10 @@ pub fn write_online_plots(run: &OnlineRun, out: &Path) -> Result<Vec<PathBuf>> {
     if !f8.is_empty() {
         files.extend(write(out, "fig8_edge_cases", &Fig::F8(f8))?);
     }
-    if let Some(i) = figure9_trial(p) {
-        let robot =
-            robots::RobotModel::builtin().map_err(|e| Error::arg("robot model", e.to_string()))?;
-        let geo = super::criteria::Geometry::new(&robot)?;
+    let robot =
+        robots::RobotModel::builtin().map_err(|e| Error::arg("robot model", e.to_string()))?;
+    let geo = super::criteria::Geometry::new(&robot)?;
+    if let Some(i) = figure9_trial(p, geo.back_pads()) {
         let channels: Vec<Vec<usize>> = (0..8).map(|c| geo.channel_pads(c).to_vec()).collect();
         files.extend(write(
             out,

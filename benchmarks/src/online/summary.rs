@@ -97,7 +97,8 @@ pub struct ForceGap {
     pub definition: String,
     /// Frame-weighted over the hug trials (standard and both delays), left and right.
     pub arms: [ArmGap; 2],
-    /// The trial of the Fig. 9 analogue: the hug trial with the largest left-arm gap.
+    /// The trial of the Fig. 9 analogue: the hug trial with the largest left-arm gap
+    /// among those with back contact (any hug trial if none had).
     pub figure_trial: Option<usize>,
     /// Its left-arm gap.
     pub figure_gap: Option<ArmGap>,
@@ -201,7 +202,8 @@ fn info(p: &OnlinePartner) -> PartnerInfo {
     }
 }
 
-fn pearson(x: &[f64], y: &[f64]) -> Option<f64> {
+/// Pearson correlation of the common prefix (`None` below 3 points or without spread).
+pub fn pearson(x: &[f64], y: &[f64]) -> Option<f64> {
     let n = x.len().min(y.len());
     if n < 3 {
         return None;
@@ -217,17 +219,28 @@ fn pearson(x: &[f64], y: &[f64]) -> Option<f64> {
     (sxx > 0.0 && syy > 0.0).then(|| sxy / (sxx * syy).sqrt())
 }
 
-/// Index (into `runs`) of the Fig. 9 trial: the hug trial with the largest left gap.
-pub fn figure9_trial(runs: &[TrialRun]) -> Option<usize> {
-    runs.iter()
-        .enumerate()
-        .filter(|(_, r)| is_hug(&r.record.behaviour) && r.record.force_gap[0].frames > 0)
-        .max_by(|a, b| {
-            a.1.record.force_gap[0]
-                .gap_raw
-                .total_cmp(&b.1.record.force_gap[0].gap_raw)
-        })
-        .map(|(i, _)| i)
+/// Index (into `runs`) of the Fig. 9 trial: the hug trial with the largest left-arm gap
+/// among those in which a back pad (`back`) read contact (the paper's figure shows an
+/// arm force driven by a back sensor); without such a trial, among all hug trials.
+pub fn figure9_trial(runs: &[TrialRun], back: &[usize]) -> Option<usize> {
+    let best = |need_back: bool| {
+        runs.iter()
+            .enumerate()
+            .filter(|(_, r)| is_hug(&r.record.behaviour) && r.record.force_gap[0].frames > 0)
+            .filter(|(_, r)| {
+                !need_back
+                    || back_max(r, back)
+                        .iter()
+                        .any(|&v| v >= f64::from(sim::episode::CONTACT_RAW))
+            })
+            .max_by(|a, b| {
+                a.1.record.force_gap[0]
+                    .gap_raw
+                    .total_cmp(&b.1.record.force_gap[0].gap_raw)
+            })
+            .map(|(i, _)| i)
+    };
+    best(true).or_else(|| best(false))
 }
 
 /// The largest back reading per frame of a trial.
@@ -268,7 +281,7 @@ fn force_gap(protocol: &[TrialRun], back: &[usize]) -> ForceGap {
             g.abs_gap_raw /= n;
         }
     }
-    let fig = figure9_trial(protocol);
+    let fig = figure9_trial(protocol, back);
     ForceGap {
         definition: "per arm, over frames where the mean reference force of the arm's 4 channels exceeds the \
                      retargeter's dead band: inferred = that mean reference, realised = mean over the 4 channels \
