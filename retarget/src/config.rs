@@ -22,6 +22,9 @@ pub struct RetargetConfig {
     pub dead_band_raw: f64,
     /// Cap on the commanded pad speed along its normal from the force law (m/s).
     pub max_pad_speed_m_per_s: f64,
+    /// Press speed of a channel that wants force but reads none yet (at or below the
+    /// dead band): it closes the gap at this speed (m/s).
+    pub approach_speed_m_per_s: f64,
     /// Joint velocity cap as a fraction of each joint's Panda velocity limit (0, 1].
     pub velocity_fraction: f64,
     /// Largest change of any joint target in one tick (rad).
@@ -64,13 +67,14 @@ impl Default for RetargetConfig {
             admittance_gain_m_per_s_per_count: 0.002,
             dead_band_raw: 1.0,
             max_pad_speed_m_per_s: 0.15,
+            approach_speed_m_per_s: 0.08,
             velocity_fraction: 0.5,
             max_step_rad: 0.05,
             position_margin_rad: 0.02,
             dls_damping_m: 0.05,
             force_cap_raw: 160.0,
             cap_backoff_speed_m_per_s: 0.05,
-            release_speed_rad_per_s: 0.5,
+            release_speed_rad_per_s: 1.0,
             min_hand_distance_m: 0.02,
             max_motor_lead_rad: [0.1; 6],
             embrace_axis_m: [0.4, 0.0],
@@ -110,6 +114,7 @@ impl RetargetConfig {
             format!("must be finite and >= 0, got {}", self.dead_band_raw),
         )?;
         positive(self.max_pad_speed_m_per_s, "max_pad_speed_m_per_s")?;
+        positive(self.approach_speed_m_per_s, "approach_speed_m_per_s")?;
         check(
             self.velocity_fraction.is_finite()
                 && self.velocity_fraction > 0.0
@@ -195,6 +200,13 @@ mod tests {
                     ..d.clone()
                 },
                 "max_pad_speed_m_per_s",
+            ),
+            (
+                RetargetConfig {
+                    approach_speed_m_per_s: 0.0,
+                    ..d.clone()
+                },
+                "approach_speed_m_per_s",
             ),
             (
                 RetargetConfig {

@@ -11,20 +11,24 @@
 //!    above it, gets one task row: the mean press speed of its pads as a
 //!    function of the arm's joints 1–6 (pad Jacobians; pads weighted by their reading
 //!    when the channel is in contact; before contact by how squarely they face the
-//!    vertical embrace axis `embrace_axis_m`, where the partner is expected). Its commanded speed
-//!    is the admittance law b = k · dead_band(ref − measured), capped at
-//!    `max_pad_speed_m_per_s`: press (wrap further) while below the reference,
-//!    including before contact, back off above it, hold inside the dead band.
-//! 2. Damped least squares over the (≤ 4) rows gives joint speeds; integrated, they
-//!    form the arm's force offset, which is added to the reference motion. Solving
-//!    the rows jointly rather than summing per-channel solutions keeps a channel that
-//!    is already at its force from being dragged by its neighbours.
-//! 3. With no reference force on the arm (release) each joint's offset also returns
-//!    towards 0 at at least `release_speed_rad_per_s` (unless the back-off law moves
-//!    that joint the other way), so the arm opens towards the reference motion.
-//!    Near the other hand (clearance below `min_hand_distance_m` + 3 cm) a fifth,
-//!    heavier-weighted row holds the arm's share of the hand separation speed at 0,
-//!    or pushes the hands apart below the minimum.
+//!    vertical embrace axis `embrace_axis_m`, where the partner is expected). In
+//!    contact its commanded speed is the admittance law b = k · dead_band(ref −
+//!    measured), capped at `max_pad_speed_m_per_s`: press while below the reference,
+//!    back off above it, hold inside the dead band. Before contact (reading within the
+//!    dead band, reference above it) it closes in at `approach_speed_m_per_s`.
+//! 2. The rows are solved by damped least squares in three priority levels (see
+//!    [`dls::solve_prioritised`]): channels in contact and the hand-separation row;
+//!    then the approach of hand and distal forearm; then the approach of proximal
+//!    forearm and upper arm. A lower level only gets joint motion that leaves the
+//!    higher ones alone, so a channel at its force is not pushed on by neighbours still
+//!    reaching for the partner. Integrated, the joint speeds form the arm's force
+//!    offset, which is added to the reference motion.
+//! 3. With no reference force on the arm (release) its offsets return straight to 0
+//!    (the reference motion) at `release_speed_rad_per_s` per joint, with any part of
+//!    that motion which would close the commanded hands' gap projected out.
+//!    While tracking, near the other hand (clearance below `min_hand_distance_m` +
+//!    3 cm) a fifth row holds the arm's share of the hand separation speed at 0, or
+//!    pushes the hands apart below the minimum.
 //! 4. Hard cap: if any pad of the arm, or any chest/back pad, reads above
 //!    `force_cap_raw`, every channel of the arm in contact backs off at
 //!    `cap_backoff_speed_m_per_s` and none presses, whatever the reference.
@@ -33,8 +37,8 @@
 //!    than `max_motor_lead_rad` (torque proxy; also the anti-windup); the targets are
 //!    clamped to the position limits and to one rate-limited step from the previous
 //!    target; if the commanded hands' padded capsules come closer than
-//!    `min_hand_distance_m` (and closer than before), the step of both arms is
-//!    shortened (halved, quartered, or dropped).
+//!    `min_hand_distance_m` (and closer than before), the step of the arm(s) whose own
+//!    step does that is shortened (halved, quartered, or dropped).
 //! 6. Infeasible force: a channel still below its reference (by more than the dead
 //!    band) whose pads pressed at less than half the commanded speed after all
 //!    limits (or whose arm was capped) reports its shortfall ref − measured.
@@ -317,6 +321,67 @@ impl Retargeter {
         full
     }
 
+    /// Release (no reference force on the arm): the arm's offsets return straight to
+    /// 0, i.e. to the reference motion (the operator's or the model's open posture),
+    /// at `release_speed_rad_per_s` per joint. Not the force law's back-off: its
+    /// minimum-norm joint motion about the contact swings the hand sideways, towards
+    /// the other hand. The motor-lead bound is not applied (opening needs no more
+    /// torque towards the contact). Near the other hand the part of the motion that
+    /// would close the commanded hands' gap is projected out (gap and Jacobian at the
+    /// previous targets, the configuration the hand check judges), so the two arms
+    /// cannot lock each other's release.
+    fn release_step(
+        &self,
+        arm: usize,
+        cols: &[usize; 6],
+        input: &TickInput,
+        prev: &[f64; COMMANDED],
+        dt: f64,
+    ) -> Result<[f64; 6]> {
+        let cfg = &self.config;
+        let base = 6 * arm;
+        let mut v = Vector6::zeros();
+        for j in 0..6 {
+            let o = self.offset[base + j];
+            let s = self.limits.step(base + j, dt);
+            v[j] = -o.signum() * (cfg.release_speed_rad_per_s * dt).min(s).min(o.abs());
+        }
+        if v.iter().all(|x| *x == 0.0) {
+            let mut o = [0.0; 6];
+            o.copy_from_slice(&self.offset[base..base + 6]);
+            return Ok(o);
+        }
+        let q_cmd = self.with_targets(&input.q, prev);
+        let poses = self.model.link_poses(&q_cmd)?;
+        if let Some(gap) = hands::closest(&self.hand_shapes[0], &self.hand_shapes[1], &poses)
+            && gap.clearance < cfg.min_hand_distance_m + HAND_GUARD_M
+        {
+            let (mine, other) = if arm == 0 {
+                (gap.on_first, gap.on_second)
+            } else {
+                (gap.on_second, gap.on_first)
+            };
+            let away = mine - other;
+            if away.norm() > 1e-9 {
+                let link = self.hand_shapes[arm].link;
+                let origin = poses[link].translation.vector.into();
+                let jac = LinkJacobian::new(&self.model, &q_cmd, link, origin, cols)?;
+                let row = jac.normal_row(&mine, &away.normalize());
+                let rate = (row * v)[0];
+                let n2 = row.norm_squared();
+                if rate < 0.0 && n2 > 1e-12 {
+                    v -= row.transpose() * (rate / n2);
+                }
+            }
+        }
+        let mut out = [0.0; 6];
+        for j in 0..6 {
+            let s = self.limits.step(base + j, dt);
+            out[j] = self.offset[base + j] + v[j].clamp(-s, s);
+        }
+        Ok(out)
+    }
+
     /// One control tick. Errors on malformed input; never panics.
     pub fn tick(&mut self, input: &TickInput) -> Result<TickOutput> {
         self.validate_input(input)?;
@@ -364,6 +429,13 @@ impl Retargeter {
             let cols = [dofs[0], dofs[1], dofs[2], dofs[3], dofs[4], dofs[5]];
             let base = 6 * arm;
             let mut b = TaskVector::zeros();
+            // Priority levels: rows of channels in contact (and the hand row) first;
+            // then the approach of the parts that wrap (hand, distal forearm); then the
+            // approach of the parts near the shoulder. A lower level only gets joint
+            // motion that leaves the levels above alone, so a channel at its force is
+            // not pushed on by neighbours still reaching, and an upper arm that cannot
+            // reach the partner does not steer the hand.
+            let mut level = [0u8; dls::ROWS];
             let mut any_wants = false;
             let mut any_contact = false;
             let mut jacobians: Vec<(usize, LinkJacobian)> = Vec::new();
@@ -380,9 +452,14 @@ impl Retargeter {
                         continue;
                     }
                     -cfg.cap_backoff_speed_m_per_s
-                } else if wants || contact {
+                } else if contact {
                     (cfg.admittance_gain_m_per_s_per_count * dead_band(r - m, db))
                         .clamp(-cfg.max_pad_speed_m_per_s, cfg.max_pad_speed_m_per_s)
+                } else if wants {
+                    // Not touching yet: close the gap at the approach speed (the
+                    // admittance gain is sized for the stiff loaded contact and would
+                    // crawl through free space).
+                    cfg.approach_speed_m_per_s
                 } else {
                     continue;
                 };
@@ -419,6 +496,13 @@ impl Retargeter {
                     weight_sum += w;
                 }
                 if weight_sum > 0.0 {
+                    level[i] = if contact || arm_capped[arm] {
+                        0
+                    } else if i < 2 {
+                        1
+                    } else {
+                        2
+                    };
                     rows[arm].set_row(i, &(row / weight_sum));
                     b[i] = speed;
                     wanted[arm][i] = speed;
@@ -456,6 +540,12 @@ impl Retargeter {
             } else {
                 Mode::FollowMotion
             };
+            // A capped arm backs off through the force law below, whatever the mode.
+            if mode[arm] == Mode::Release && !arm_capped[arm] {
+                new_offset[base..base + 6]
+                    .copy_from_slice(&self.release_step(arm, &cols, input, &prev, dt)?);
+                continue;
+            }
             // Offset bounds per joint (anti-windup): the offset stops growing where the
             // target would leave the position limits or lead the measured angle past
             // the motor-saturation proxy.
@@ -473,7 +563,7 @@ impl Retargeter {
             // so the free joints do the work instead of half a motion that no longer
             // points anywhere useful.
             let mut task = rows[arm];
-            let mut dq: Vector6<f64> = dls::solve(&task, &b, cfg.dls_damping_m);
+            let mut dq: Vector6<f64> = dls::solve_prioritised(&task, &b, &level, cfg.dls_damping_m);
             for _ in 0..3 {
                 let mut pinned = false;
                 for j in 0..6 {
@@ -491,23 +581,13 @@ impl Retargeter {
                 if !pinned {
                     break;
                 }
-                dq = dls::solve(&task, &b, cfg.dls_damping_m);
+                dq = dls::solve_prioritised(&task, &b, &level, cfg.dls_damping_m);
             }
             for j in 0..6 {
                 let k = base + j;
                 let o = self.offset[k];
-                let mut step = dq[j] * dt;
-                if mode[arm] == Mode::Release {
-                    // Open towards the reference at least at the release speed, unless
-                    // the force law is backing this joint off the other way (then the
-                    // back-off wins: summing them would cancel it).
-                    let leak = -o.signum() * (cfg.release_speed_rad_per_s * dt).min(o.abs());
-                    if step * leak >= 0.0 && leak.abs() > step.abs() {
-                        step = leak;
-                    }
-                }
                 let s = self.limits.step(k, dt);
-                step = step.clamp(-s, s);
+                let step = (dq[j] * dt).clamp(-s, s);
                 let mut next = o + step;
                 if step > 0.0 && next > hi[j] {
                     next = o.max(hi[j]);
@@ -525,28 +605,48 @@ impl Retargeter {
                 .clamp(k, input.reference_q[k] + new_offset[k], prev[k], dt);
         }
 
-        // Hand–hand distance, from forward kinematics of the commanded targets.
+        // Hand–hand distance, from forward kinematics of the commanded targets. A step
+        // that brings the hands closer than the minimum, and closer than before, is
+        // shortened — only for the arm(s) whose own step does that, so an arm that opens
+        // or backs off is never held up by the other (holding both deadlocked the
+        // release when the commanded hands were near the minimum).
         let mut distance = self.hand_distance(&self.with_targets(&input.q, &targets))?;
-        if distance < cfg.min_hand_distance_m && distance < self.prev_hand_distance {
-            let mut alpha = 0.0;
-            for trial in [0.5, 0.25] {
+        let violates = |d: f64| d < cfg.min_hand_distance_m && d < self.prev_hand_distance;
+        if violates(distance) {
+            let mut approaching = [false; 2];
+            for (arm, a) in approaching.iter_mut().enumerate() {
+                let mut t = prev;
+                t[6 * arm..6 * arm + 6].copy_from_slice(&targets[6 * arm..6 * arm + 6]);
+                *a = violates(self.hand_distance(&self.with_targets(&input.q, &t))?);
+            }
+            if !approaching[0] && !approaching[1] {
+                // Only the two steps together close the gap: shorten both.
+                approaching = [true; 2];
+            }
+            let mut alpha = [1.0; 2];
+            for trial in [0.5, 0.25, 0.0] {
+                for (arm, a) in alpha.iter_mut().enumerate() {
+                    if approaching[arm] {
+                        *a = trial;
+                    }
+                }
                 let mut t = prev;
                 for k in 0..COMMANDED {
-                    t[k] = prev[k] + trial * (targets[k] - prev[k]);
+                    t[k] = prev[k] + alpha[k / 6] * (targets[k] - prev[k]);
                 }
-                let d = self.hand_distance(&self.with_targets(&input.q, &t))?;
-                if d >= cfg.min_hand_distance_m || d >= self.prev_hand_distance {
-                    alpha = trial;
-                    distance = d;
+                distance = self.hand_distance(&self.with_targets(&input.q, &t))?;
+                if !violates(distance) {
                     break;
                 }
             }
-            if alpha == 0.0 {
+            if violates(distance) {
+                alpha = [0.0; 2];
                 distance = self.prev_hand_distance;
             }
             for k in 0..COMMANDED {
-                targets[k] = prev[k] + alpha * (targets[k] - prev[k]);
-                new_offset[k] = self.offset[k] + alpha * (new_offset[k] - self.offset[k]);
+                let a = alpha[k / 6];
+                targets[k] = prev[k] + a * (targets[k] - prev[k]);
+                new_offset[k] = self.offset[k] + a * (new_offset[k] - self.offset[k]);
             }
         }
 

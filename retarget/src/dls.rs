@@ -24,6 +24,45 @@ pub fn solve(a: &TaskMatrix, b: &TaskVector, lambda: f64) -> Vector6<f64> {
     }
 }
 
+/// Task priority: rows are solved level by level (level 0 first), each level by
+/// damped least squares in what the levels before it leave free, their (damped) null
+/// space: dq ← dq + N (AₗN)⁺ (bₗ − Aₗdq), then N ← N (I − (AₗN)⁺AₗN). A row can thus
+/// only use joint motion that (to first order) leaves the speeds of higher-priority
+/// rows unchanged. With all rows on one level this is [`solve`].
+pub fn solve_prioritised(
+    a: &TaskMatrix,
+    b: &TaskVector,
+    level: &[u8; ROWS],
+    lambda: f64,
+) -> Vector6<f64> {
+    let mut dq = Vector6::zeros();
+    let mut null = SMatrix::<f64, 6, 6>::identity();
+    let top = level.iter().copied().max().unwrap_or(0);
+    for l in 0..=top {
+        let mut al = TaskMatrix::zeros();
+        let mut bl = TaskVector::zeros();
+        for i in 0..ROWS {
+            if level[i] == l {
+                al.set_row(i, &a.row(i));
+                bl[i] = b[i];
+            }
+        }
+        if al.iter().all(|v| *v == 0.0) {
+            continue;
+        }
+        let aln = al * null;
+        let gram =
+            aln * aln.transpose() + SMatrix::<f64, ROWS, ROWS>::identity() * (lambda * lambda);
+        let Some(chol) = gram.cholesky() else {
+            break;
+        };
+        // (AₗN)⁺ = (AₗN)ᵀ (AₗN (AₗN)ᵀ + λ²I)⁻¹
+        dq += null * (aln.transpose() * chol.solve(&(bl - al * dq)));
+        null -= null * (aln.transpose() * chol.solve(&aln));
+    }
+    dq
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -60,6 +99,32 @@ mod tests {
             0.1 * n2 / (n2 + lambda * lambda),
             epsilon = 1e-12
         );
+    }
+
+    #[test]
+    fn low_priority_rows_leave_high_rows_alone() {
+        let a = TaskMatrix::from_row_slice(&[
+            0.3, 0.1, 0.0, -0.2, 0.05, 0.0, //
+            0.25, 0.1, 0.05, -0.2, 0.05, 0.02, // close to row 0: competes with it
+            0.0, 0.4, 0.2, 0.1, 0.0, 0.1, //
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, //
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        ]);
+        let b = TaskVector::from_row_slice(&[0.0, 0.1, 0.05, 0.0, 0.0]);
+        let high = [0, 1, 1, 1, 1];
+        let lambda = 1e-3;
+        let dq = solve_prioritised(&a, &b, &high, lambda);
+        let speed = a * dq;
+        // The high row (hold: 0) is kept; the low rows still get most of their speed.
+        assert!(speed[0].abs() < 1e-3, "high row speed {}", speed[0]);
+        assert!(speed[1] > 0.05 && speed[2] > 0.04, "{speed:?}");
+        // Joint solve of the same rows lets the low rows drag the high one more.
+        let plain = solve(&a, &b, 0.05);
+        let prio = solve_prioritised(&a, &b, &high, 0.05);
+        assert!((a * prio)[0].abs() <= (a * plain)[0].abs() + 1e-12);
+        // All high: same as the plain solve.
+        let all = solve_prioritised(&a, &b, &[0; ROWS], 0.05);
+        assert_relative_eq!(all, plain, epsilon = 1e-12);
     }
 
     #[test]
