@@ -287,10 +287,12 @@ fn online_json_is_identical_with_one_and_two_jobs() {
 #[test]
 fn every_fault_preset_keeps_the_filter_finite() {
     let f = fixture();
+    // Trials cut at 15 s: the occlusion windows (2–5 s) and the hug itself fit.
     let cfg = OnlineConfig {
         long_hugs: 0,
         short_hugs: 1,
         edge_trials: 0,
+        max_duration_s: 15.0,
         ..f.cfg.clone()
     };
     let list: Vec<(String, online::Faults)> = online::Faults::PRESETS
