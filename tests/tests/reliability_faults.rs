@@ -68,6 +68,17 @@ fn child_worker() {
                 "--quiet",
             ]);
         }
+        "table1" => {
+            // Report the failure as the binary does (one line, exit 1).
+            let (data, out) = out.split_once('|').unwrap();
+            let args = [
+                "hugbench", "table1", "--data", data, "--out", out, "--folds", "3", "--quiet",
+            ];
+            if let Err(e) = benchmarks::cli::run_args(args) {
+                eprintln!("{}", benchmarks::cli::error_line("table1", &e));
+                std::process::exit(1);
+            }
+        }
         _ => panic!("unknown child job {what}"),
     }
 }
@@ -314,5 +325,48 @@ fn unwritable_output_directories_are_reported() {
             "{args:?}: the path is not named: {line}"
         );
         assert_eq!(std::fs::read(&blocker).unwrap(), b"not a directory");
+    }
+}
+
+/// A full disk, simulated with a file-size limit: `table1` in a child process whose
+/// writes fail past 8 KiB (`ulimit -f 16`, SIGXFSZ ignored so the write returns
+/// EFBIG as it would ENOSPC). The failure is one line naming the file, the exit
+/// status is 1, and no output file is left half-written.
+#[test]
+fn a_full_disk_is_reported_and_leaves_no_partial_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    synthetic_dataset(&data, 5, 8);
+    let out = dir.path().join("out");
+    let job = format!("table1:{}|{}", data.display(), out.display());
+    let exe = std::env::current_exe().unwrap();
+    let o = Command::new("sh")
+        .arg("-c")
+        .arg("trap '' XFSZ; ulimit -f 16; exec \"$0\" --exact child_worker --nocapture")
+        .arg(&exe)
+        .env(CHILD_ENV, &job)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let line = stderr
+        .lines()
+        .find(|l| l.starts_with("hugbench table1: "))
+        .unwrap_or_else(|| panic!("no error line; status {}; stderr: {stderr}", o.status));
+    println!("status {}; {line}", o.status);
+    assert_eq!(o.status.code(), Some(1), "{line}");
+    assert!(
+        line.contains("out/") && line.to_lowercase().contains("too large"),
+        "{line}"
+    );
+    // Whatever was written is complete: every file there parses or is a finished
+    // image; no temporaries remain.
+    for (rel, bytes) in snapshot(&out) {
+        let name = rel.to_string_lossy().into_owned();
+        assert!(!name.contains(".tmp"), "temporary left: {name}");
+        if name.ends_with(".json") {
+            serde_json::from_slice::<serde_json::Value>(&bytes)
+                .unwrap_or_else(|e| panic!("{name} half-written: {e}"));
+        }
+        println!("left: {name} ({} bytes)", bytes.len());
     }
 }

@@ -139,5 +139,6 @@ fn one_minute_hug_with_a_partner_who_never_lets_go() {
 fn ten_minute_hug_with_a_partner_who_never_lets_go() {
     let s = endless_hug(600.0, Squeeze::Operator, 5);
     s.print("600 s endless hug");
+    s.print_timeline(20.0);
     check(&s);
 }

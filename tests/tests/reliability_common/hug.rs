@@ -45,6 +45,14 @@ pub struct HugStats {
     pub kinetic_j: Vec<f64>,
     /// Frames with both arms in contact; whether the last frame has both.
     pub both_arms_frames: usize,
+    /// Per frame: both arms in contact.
+    pub both_arms: Vec<bool>,
+    /// Per frame: largest raw reading.
+    pub max_raw_per_frame: Vec<u8>,
+    /// Per frame: the partner's mid-hip (m).
+    pub hip: Vec<[f64; 3]>,
+    /// The scripted operator's events at the end (its release, if it released).
+    pub operator_events: String,
     pub both_arms_at_end: bool,
     /// Partner phase at the end.
     pub final_phase: Phase,
@@ -116,6 +124,10 @@ pub fn endless_hug(seconds: f64, squeeze: Squeeze, seed: u64) -> HugStats {
         saturated_frames: 0,
         kinetic_j: Vec::with_capacity(frames),
         both_arms_frames: 0,
+        both_arms: Vec::with_capacity(frames),
+        max_raw_per_frame: Vec::with_capacity(frames),
+        hip: Vec::with_capacity(frames),
+        operator_events: String::new(),
         both_arms_at_end: false,
         final_phase: Phase::Waiting,
         hold_start_s: None,
@@ -205,8 +217,12 @@ pub fn endless_hug(seconds: f64, squeeze: Squeeze, seed: u64) -> HugStats {
         st.kinetic_j.push(ke);
         st.both_arms_frames += usize::from(arm[0] && arm[1]);
         st.both_arms_at_end = arm[0] && arm[1];
+        st.both_arms.push(arm[0] && arm[1]);
+        st.max_raw_per_frame
+            .push(raw.iter().copied().max().unwrap_or(0));
     }
     st.final_phase = partner.phase();
+    st.operator_events = format!("{:?}", op.events());
     st.simulated_s = step as f64 * dt;
     st.wall_s = t0.elapsed().as_secs_f64();
     st
@@ -231,7 +247,38 @@ impl HugStats {
             .fold(0.0, f64::max)
     }
 
+    /// One line per `window_s` window: both-arm contact fraction, largest reading,
+    /// kinetic energy and joint speed.
+    pub fn print_timeline(&self, window_s: f64) {
+        let per = (window_s / (self.simulated_s / self.frames as f64)).round() as usize;
+        for (w, k0) in (0..self.frames).step_by(per.max(1)).enumerate() {
+            let k1 = (k0 + per).min(self.frames);
+            let both =
+                self.both_arms[k0..k1].iter().filter(|b| **b).count() as f64 / (k1 - k0) as f64;
+            let raw = self.max_raw_per_frame[k0..k1]
+                .iter()
+                .copied()
+                .max()
+                .unwrap_or(0);
+            let ke = self.kinetic_j[k0..k1].iter().copied().fold(0.0, f64::max);
+            let v = self.velocity_ratio[k0..k1]
+                .iter()
+                .copied()
+                .fold(0.0, f64::max);
+            let h = self.hip[k1 - 1];
+            println!(
+                "  t {:6.1} s: both arms {:5.1} %, max raw {raw:3}, max KE {ke:8.4} J, max |qd|/limit {v:.3}, hip ({:.3}, {:.3}, {:.3}) m",
+                w as f64 * window_s,
+                100.0 * both,
+                h[0],
+                h[1],
+                h[2]
+            );
+        }
+    }
+
     pub fn print(&self, label: &str) {
+        println!("{label}: operator events {}", self.operator_events);
         println!(
             "{label}: {:.0} s simulated in {:.1} s wall; hold from {:?} s, final phase {:?}; both arms in contact {} of {} frames (at end: {}); \
              joint limit margin min {:.4} rad; |qd|/limit max {:.3} (at {:.2} s, dof {}; after hold start + 5 s: {:.3}); sensors max raw {} (saturated frames {}), max pad {:.1} N; \
