@@ -30,7 +30,11 @@ All criteria are computed from the simulation — measured joints, raw sensor re
 the model sent, and the partner's ground-truth event times — never from the model's own beliefs. \
 Raise progress: distance of an arm's measured joints 1–6 from rest as a fraction of the rest → open-embrace \
 distance. Closure: position along the open → tight embrace line (0 open, 1 tight). Arm force: the largest \
-raw reading over the arm's 17 pads. A trial succeeds when every criterion of its behaviour passes.
+raw reading over the arm's 17 pads. A trial succeeds when every criterion of its behaviour passes. Every \
+behaviour also has `safety` (no sensor, chest and back included, ever above `safety_cap_raw`, on the true \
+readings) and `filter_finite` (the model's prediction finite at every frame; a non-finite one is never sent — \
+the previous command is held). The scripted teleoperator that made the demos can be judged by the same \
+criteria (`hugbench online --controller operator`) as a reference.
 
 | behaviour | criteria |
 |---|---|
