@@ -216,16 +216,16 @@ fn group_max(m: &RobotModel, out: &EpisodeOutput, prefix: &str) -> u8 {
         .unwrap_or(0)
 }
 
-#[test]
-fn delays_postpone_the_hug_by_the_edge_delay() {
+/// From `start`; 2 m works, while from the quick preset's 1.4 m the partner's arms
+/// meet the robot's open arms as they come up, so no pause "after raising the arms"
+/// happens before contact (a known limitation of that start distance).
+fn delays_postpone_the_hug(start: StartPose) {
     let m = model();
     let spec = PartnerSpec::default();
     let delay = spec.habits.edge_delay_s;
-    // From the standard 2 m: starting closer, the partner reaches the robot while
-    // still raising its arms and a pause "after raising the arms" never happens.
     let c = EpisodeConfig {
         record_frames: false,
-        start: StartPose::standard(),
+        start,
         ..cfg()
     };
     let base = run_episode(&m, &spec, Behaviour::StandardHugShort, &c, 4).expect("standard");
@@ -285,6 +285,11 @@ fn delays_postpone_the_hug_by_the_edge_delay() {
         );
         assert!(!o.summary.timed_out);
     }
+}
+
+#[test]
+fn delays_postpone_the_hug_by_the_edge_delay_from_2_m() {
+    delays_postpone_the_hug(StartPose::standard());
 }
 
 #[test]
