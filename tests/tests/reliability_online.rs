@@ -15,12 +15,15 @@ use benchmarks::online::{Faults, OnlineConfig};
 use benchmarks::progress::Silent;
 use reliability_common::*;
 
-/// A physics dataset shared by the tests of this file (written once).
+/// A physics dataset shared by the tests of this file (written once per run into
+/// cargo's target tmp dir: a static is never dropped, so a TempDir would leak).
 fn dataset() -> &'static Path {
-    static DIR: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
-    &DIR.get_or_init(|| {
-        let dir = tempfile::tempdir().unwrap();
-        let data = dir.path().join("data");
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let data = Path::new(env!("CARGO_TARGET_TMPDIR")).join("reliability_online_data");
+        if data.exists() {
+            std::fs::remove_dir_all(&data).unwrap();
+        }
         let mut p = Protocol::preset(Preset::Quick, 2020, None).unwrap();
         for part in p.participants.iter_mut().filter(|x| x.seen) {
             part.demos = 4;
@@ -43,9 +46,8 @@ fn dataset() -> &'static Path {
             r.simulated_s,
             t.elapsed().as_secs_f64()
         );
-        (dir, data)
+        data
     })
-    .1
 }
 
 /// A short protocol: one long hug per partner (one seen, one novel).
@@ -213,7 +215,7 @@ fn faults_keep_the_filter_finite() {
 /// Every fault preset: no true reading above the safety cap. KNOWN TO FAIL (see the
 /// issue-5 report): readings reach 255 even without faults on this small protocol.
 #[test]
-#[ignore = "known failure: true readings reach 255 (> cap 200) even without faults"]
+#[ignore = "known failure: true readings reach 255 (> cap 200) in some trials, with and without faults"]
 fn every_fault_keeps_the_robot_under_the_safety_cap() {
     let rep = fault_report(&benchmarks::online::Faults::PRESETS);
     for f in &rep.faults {

@@ -220,6 +220,7 @@ pub fn endless_hug(seconds: f64, squeeze: Squeeze, seed: u64) -> HugStats {
         st.both_arms.push(arm[0] && arm[1]);
         st.max_raw_per_frame
             .push(raw.iter().copied().max().unwrap_or(0));
+        st.hip.push([hip.x, hip.y, hip.z]);
     }
     st.final_phase = partner.phase();
     st.operator_events = format!("{:?}", op.events());
