@@ -215,7 +215,11 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
     let rate = |r: &online::Rate| format!("{}/{}", r.successes, r.trials);
     let mut line = format!(
         "online: {} success overall {} (seen {}, novel {}; paper 54/66, 19/22, 35/44)",
-        run.result.model.variant,
+        if cfg.controller == "operator" {
+            "scripted operator (reference)"
+        } else {
+            run.result.model.variant.as_str()
+        },
         rate(&s.overall),
         rate(&s.seen),
         rate(&s.novel)

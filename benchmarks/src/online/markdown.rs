@@ -224,16 +224,18 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
         .iter()
         .filter(|t| t.behaviour == "standard_hug_long")
         .collect();
-    if let (Some(h), Some(a)) = (
-        med(long
-            .iter()
-            .filter_map(|t| t.hold_phase_velocity_per_s)
-            .collect()),
-        med(long
-            .iter()
-            .filter_map(|t| t.approach_phase_velocity_per_s)
-            .collect()),
-    ) {
+    if r.config.controller != "operator"
+        && let (Some(h), Some(a)) = (
+            med(long
+                .iter()
+                .filter_map(|t| t.hold_phase_velocity_per_s)
+                .collect()),
+            med(long
+                .iter()
+                .filter_map(|t| t.approach_phase_velocity_per_s)
+                .collect()),
+        )
+    {
         let _ = writeln!(
             o,
             "\nPhase velocity in long hugs (paper §V: the phase holds while the partner holds): median over {} trials \
