@@ -57,6 +57,8 @@ fn config_file(dir: &Path) -> PathBuf {
         short_hugs: 0,
         edge_trials: 0,
         novel_partners: 1,
+        // A long hug of the quick preset is over in ~12 s; longer trials only idle.
+        max_duration_s: 15.0,
         ..OnlineConfig::default()
     };
     let mut t = toml::Table::new();
@@ -139,6 +141,8 @@ fn fault_report(names: &[&str]) -> benchmarks::online::FaultReport {
         short_hugs: 0,
         edge_trials: 0,
         novel_partners: 1,
+        // A long hug of the quick preset is over in ~12 s; longer trials only idle.
+        max_duration_s: 15.0,
         ..OnlineConfig::default()
     };
     let trained = benchmarks::online::train(
