@@ -217,9 +217,10 @@ fn faults_keep_the_filter_finite() {
 }
 
 /// Every fault preset: no true reading above the safety cap. KNOWN TO FAIL (see the
-/// issue-5 report): readings reach 255 even without faults on this small protocol.
+/// issue-5 report): on this small protocol a 3 s occlusion drives a reading to
+/// 223 raw; an earlier build reached 255 without any fault.
 #[test]
-#[ignore = "known failure: true readings reach 255 (> cap 200) in some trials, with and without faults"]
+#[ignore = "known failure: a true reading passes the 200 raw cap (223 raw under occlusion_3s; 255 without faults in an earlier build)"]
 fn every_fault_keeps_the_robot_under_the_safety_cap() {
     let rep = fault_report(&benchmarks::online::Faults::PRESETS);
     for f in &rep.faults {
