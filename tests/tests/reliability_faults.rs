@@ -329,7 +329,7 @@ fn unwritable_output_directories_are_reported() {
 }
 
 /// A full disk, simulated with a file-size limit: `table1` in a child process whose
-/// writes fail past 8 KiB (`ulimit -f 16`, SIGXFSZ ignored so the write returns
+/// writes fail past 16 blocks (`ulimit -f 16`: 8–16 KiB; SIGXFSZ ignored so the write returns
 /// EFBIG as it would ENOSPC). The failure is one line naming the file, the exit
 /// status is 1, and no output file is left half-written.
 #[test]
