@@ -493,6 +493,7 @@ fn config_files_with_unknown_keys_or_invalid_values() {
             &s(&out),
         ]);
         assert!(line.contains(want), "{name}: {line}");
+        assert!(line.contains(name), "{name}: file not named: {line}");
         assert_nothing_written(&out);
     }
 }

@@ -73,6 +73,11 @@ pub fn fault_list(names: &[String]) -> anyhow::Result<Vec<(String, online::Fault
 /// The `[online]` config section with the command-line overrides applied.
 pub fn config(args: &Args, common: &Common) -> anyhow::Result<OnlineConfig> {
     let mut cfg: OnlineConfig = common.config_section("online")?;
+    // The file's section must be valid on its own; its errors name the file.
+    if let Some(p) = &common.config {
+        cfg.validate()
+            .map_err(|e| anyhow::Error::from(e).context(p.display().to_string()))?;
+    }
     if let Some(v) = &args.variant {
         cfg.variant = v.clone();
     }
