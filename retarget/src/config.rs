@@ -55,6 +55,15 @@ pub struct RetargetConfig {
     /// measured joint angle (beyond it more offset would buy no more torque).
     /// Default 0.1 rad = 1 / `sim::robot::SimConfig::kp_per_torque` (10 /rad).
     pub max_motor_lead_rad: [f64; 6],
+    /// Before contact, move a channel's pads horizontally towards the embrace axis
+    /// instead of along their own outward normals. Off by default (see the notes in
+    /// tests/tests/retarget_cylinder.rs: it lets the hands reach a cylinder, but
+    /// changes the recorded demonstrations).
+    pub approach_towards_axis: bool,
+    /// Build the hand-separation row on the commanded hands (previous targets), the
+    /// pose the hand check judges, instead of the measured ones. Off by default (same
+    /// notes).
+    pub hand_row_on_targets: bool,
     /// Vertical embrace axis (x, y in the torso/world frame, m): where the partner's
     /// torso is expected. Before contact, each channel presses with its pads that
     /// face this axis (pads tile each link all around, so "inward" needs a target).
@@ -78,6 +87,8 @@ impl Default for RetargetConfig {
             min_hand_distance_m: 0.02,
             max_motor_lead_rad: [0.1; 6],
             embrace_axis_m: [0.4, 0.0],
+            approach_towards_axis: false,
+            hand_row_on_targets: false,
         }
     }
 }

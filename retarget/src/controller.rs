@@ -418,7 +418,17 @@ impl Retargeter {
 
         let poses = self.model.link_poses(&input.q)?;
         let axis = cfg.embrace_axis_m;
-        let hand_gap = hands::closest(&self.hand_shapes[0], &self.hand_shapes[1], &poses);
+        // With `hand_row_on_targets` the hand row works on the commanded hands
+        // (previous targets), the pose the hand check below judges: in contact the
+        // targets lead the measured joints, so the commanded hands can be at the
+        // minimum (and every step dropped) while the real ones are still apart.
+        let q_cmd = if cfg.hand_row_on_targets {
+            self.with_targets(&input.q, &prev)
+        } else {
+            input.q.clone()
+        };
+        let poses_cmd = self.model.link_poses(&q_cmd)?;
+        let hand_gap = hands::closest(&self.hand_shapes[0], &self.hand_shapes[1], &poses_cmd);
         let mut new_offset = self.offset;
         let mut rows = [TaskMatrix::zeros(), TaskMatrix::zeros()];
         let mut wanted = [[0.0f64; 4]; 2];
@@ -491,7 +501,19 @@ impl Retargeter {
                             reason: "missing Jacobian".into(),
                         })?;
                     let pose = pad_poses[j];
-                    let press: Vector3<f64> = pose.rotation * Vector3::z();
+                    let normal: Vector3<f64> = pose.rotation * Vector3::z();
+                    // In contact a pad presses along its normal. Before contact, with
+                    // `approach_towards_axis`, it heads horizontally for the embrace
+                    // axis: along its own normal a hand reaching past the partner's
+                    // side sweeps past it.
+                    let press = if contact || arm_capped[arm] || !cfg.approach_towards_axis {
+                        normal
+                    } else {
+                        let p = pose.translation.vector;
+                        let to_axis = Vector3::new(axis[0] - p.x, axis[1] - p.y, 0.0);
+                        let n = to_axis.norm();
+                        if n > 1e-9 { to_axis / n } else { normal }
+                    };
                     row += jac.normal_row(&pose.translation.vector.into(), &press) * w;
                     weight_sum += w;
                 }
@@ -524,8 +546,8 @@ impl Retargeter {
                 if away.norm() > 1e-9 {
                     let away = away.normalize();
                     let link = self.hand_shapes[arm].link;
-                    let origin = poses[link].translation.vector.into();
-                    let jac = LinkJacobian::new(&self.model, &input.q, link, origin, &cols)?;
+                    let origin = poses_cmd[link].translation.vector.into();
+                    let jac = LinkJacobian::new(&self.model, &q_cmd, link, origin, &cols)?;
                     let deficit = (cfg.min_hand_distance_m - gap.clearance).max(0.0);
                     let speed =
                         (0.5 * HAND_RECOVERY_PER_S * deficit).min(cfg.max_pad_speed_m_per_s);

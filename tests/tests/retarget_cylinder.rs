@@ -24,15 +24,22 @@
 //! - No sensor saturates (255) at any time.
 //!
 //! Tests: `cylinder_*_safety_and_release` assert the precondition, truthful
-//! infeasibility reports, release and saturation, and print the tracking figures.
-//! `cylinder_*_m` assert every oracle and are `#[ignore]`d: measured to fail on all
-//! three diameters. From this open reference embrace (pads 0.15–0.55 m from the
-//! cylinder) the hands never touch it (shortfall 42–50 raw, reported infeasible on
-//! ≤ 30 % of the last second's ticks: the arm is still moving); the distal forearms
-//! miss the 0.25 m cylinder, touch the 0.35 m one ~3 s after the step and stay
-//! 30–40 raw short, and overshoot the 0.45 m one by 27–31 raw; proximal forearms
-//! are reported infeasible on 30–87 % of the ticks, upper arms on 97–100 %. Run
-//! them with
+//! infeasibility reports, release and saturation with the default controller, and
+//! print the tracking figures. `cylinder_*_m` assert every oracle with the default
+//! controller and are `#[ignore]`d, measured to fail on all three diameters: from
+//! this open reference embrace (pads 0.15–0.55 m from the cylinder) the pads head
+//! along their own normals, so the hands sweep past the cylinder's sides and never
+//! touch it (42–50 raw short); the distal forearms miss the 0.25 m cylinder, touch
+//! the 0.35 m one ~3 s after the step (30–40 raw short) and overshoot the 0.45 m one
+//! (+27, +31 raw); proximal forearms are reported infeasible on 30–87 %, upper arms
+//! on 97–100 % of the last second's ticks. `cylinder_*_m_wrap_options` run the same
+//! oracles with the opt-in `approach_towards_axis` and `hand_row_on_targets` (and
+//! 0.15 m/s approach and cap back-off): the hands then touch (13–39 raw short, one
+//! hand still misses the 0.25 m cylinder), the distal forearms come within 2–10 raw
+//! on 0.35/0.45 m (in the band on 0.45 m, after 2.8–3.3 s) and 3.5 short / 78 over on
+//! 0.25 m; nothing settles within `SETTLE_LIMIT_S`, the approach alone takes
+//! 1.5–3 s. They are not the default because they change the recorded demonstrations
+//! (see the retarget report). Run them with
 //! `--include-ignored --nocapture` for the figures; `RETARGET_TRACE=1` prints a trace.
 
 use nalgebra::Isometry3;
@@ -131,7 +138,7 @@ struct Sample {
 }
 
 /// Runs the protocol; with `RETARGET_TRACE` set, prints every 6th tick.
-fn run(diameter: f64) -> Vec<Sample> {
+fn run(diameter: f64, config: &RetargetConfig) -> Vec<Sample> {
     let trace_env = std::env::var_os("RETARGET_TRACE").is_some();
     let model = RobotModel::builtin().expect("model");
     let q0 = embrace_q(&model);
@@ -139,7 +146,7 @@ fn run(diameter: f64) -> Vec<Sample> {
     add_cylinder(&mut world, &model, diameter);
     let mut sensors = SensorModel::new(&model, &SensorConfig::default()).expect("sensors");
     let mut rng = ChaCha8Rng::seed_from_u64(0x5e7a_0000 + (diameter * 1000.0) as u64);
-    let mut ctl = Retargeter::new(&model, RetargetConfig::default()).expect("controller");
+    let mut ctl = Retargeter::new(&model, config.clone()).expect("controller");
     let mut reference_q = [0.0; 12];
     for (k, &d) in model.commanded_dofs().iter().enumerate() {
         reference_q[k] = q0[d];
@@ -237,8 +244,8 @@ struct Failures {
     safety: Vec<String>,
 }
 
-fn check(diameter: f64) -> Failures {
-    let trace = run(diameter);
+fn check(diameter: f64, config: &RetargetConfig) -> Failures {
+    let trace = run(diameter, config);
     let band = (0.1 * REFERENCE_RAW).max(3.0);
     println!("cylinder {diameter} m: reference {REFERENCE_RAW} raw, band ±{band}");
     let mut failures = Vec::new();
@@ -333,8 +340,8 @@ fn check(diameter: f64) -> Failures {
 
 /// Every oracle: each channel settles or is honestly reported infeasible, the
 /// wrapping parts settle, and the safety/release oracles.
-fn check_all(diameter: f64) {
-    let f = check(diameter);
+fn check_all(diameter: f64, config: &RetargetConfig) {
+    let f = check(diameter, config);
     assert!(
         f.tracking.is_empty() && f.safety.is_empty(),
         "cylinder {diameter} m: {:#?} {:#?}",
@@ -346,7 +353,7 @@ fn check_all(diameter: f64) {
 /// The safety and release oracles alone (run always; the tracking oracles of the
 /// same runs are measured to fail, see the ignored tests).
 fn check_safety(diameter: f64) {
-    let f = check(diameter);
+    let f = check(diameter, &RetargetConfig::default());
     println!(
         "  tracking oracle failures (not asserted here): {:#?}",
         f.tracking
@@ -374,19 +381,49 @@ fn cylinder_0_45_m_safety_and_release() {
 }
 
 #[test]
-#[ignore = "measured: see notes"]
+#[ignore = "measured: hands and distal forearms never touch (49-50 raw short)"]
 fn cylinder_0_25_m() {
-    check_all(0.25);
+    check_all(0.25, &RetargetConfig::default());
 }
 
 #[test]
-#[ignore = "measured: see notes"]
+#[ignore = "measured: hands never touch (50 raw short), distal forearms 40/30 raw short"]
 fn cylinder_0_35_m() {
-    check_all(0.35);
+    check_all(0.35, &RetargetConfig::default());
 }
 
 #[test]
-#[ignore = "measured: see notes"]
+#[ignore = "measured: hands 42/49 raw short, distal forearms 31/27 raw over"]
 fn cylinder_0_45_m() {
-    check_all(0.45);
+    check_all(0.45, &RetargetConfig::default());
+}
+
+/// The opt-in approach options: pads head for the embrace axis before contact, the
+/// hand row works on the commanded hands, faster approach and cap back-off.
+fn wrap_options() -> RetargetConfig {
+    RetargetConfig {
+        approach_towards_axis: true,
+        hand_row_on_targets: true,
+        approach_speed_m_per_s: 0.15,
+        cap_backoff_speed_m_per_s: 0.15,
+        ..RetargetConfig::default()
+    }
+}
+
+#[test]
+#[ignore = "measured: hands 39/49 raw short, distal forearms 3.5 short / 78 raw over, none settles in 2 s"]
+fn cylinder_0_25_m_wrap_options() {
+    check_all(0.25, &wrap_options());
+}
+
+#[test]
+#[ignore = "measured: hands 25/13 raw short, distal forearms 8/10 raw short, none settles in 2 s"]
+fn cylinder_0_35_m_wrap_options() {
+    check_all(0.35, &wrap_options());
+}
+
+#[test]
+#[ignore = "measured: hands 19/24 raw short; distal forearms in band (4.8/1.8) only after 2.8/3.3 s"]
+fn cylinder_0_45_m_wrap_options() {
+    check_all(0.45, &wrap_options());
 }
