@@ -127,9 +127,6 @@ fn cap() -> f64 {
 }
 
 #[test]
-#[ignore = "fails on the system as built: the quick preset keeps 2 of 12 demos; the model trained \
-            on them raises (+0.34 s) and embraces the seen partner (contact 27.4 s, hold medians \
-            15/48 raw) but never releases (release null, duration null; trial cut at 30 s)"]
 fn standard_hug_with_the_seen_partner_succeeds() {
     let run = trial(Behaviour::StandardHugShort, 6);
     assert!(run.record.seen);
@@ -174,9 +171,9 @@ fn hold_and_approach_velocity(run: &TrialRun) -> (f64, f64) {
 }
 
 #[test]
-#[ignore = "fails on the system as built (quick preset, 2 kept demos): mean phase velocity in the \
-            hold -0.063 /s vs 0.165 /s on the approach (|hold| = 38 % > 25 %), and the robot \
-            releases 17.6 s after the partner's cue (limit 2.5 s)"]
+#[ignore = "fails on the system as built (e6aed54; quick preset, 8 of 12 demos kept): the phase \
+            holds (0.003 /s in the hold vs 0.095 /s on the approach) but the robot lets go during \
+            the hold (hold medians 1/1 raw, comfort_band fails); release itself passes (0.01 s)"]
 fn long_hug_holds_phase_during_the_hold_and_releases_after_the_partner() {
     let run = trial(Behaviour::StandardHugLong, 0);
     let (hold, approach) = hold_and_approach_velocity(&run);
@@ -187,14 +184,22 @@ fn long_hug_holds_phase_during_the_hold_and_releases_after_the_partner() {
         "hold {hold:.4} /s vs approach {approach:.4} /s"
     );
     let c = &run.record.criteria;
+    // "Releases after the partner withdraws": it embraced, still held during the
+    // partner's hold (median arm reading in the comfort band), then released in time.
+    assert!(c["contact_both_arms"].pass, "{:?}", c["contact_both_arms"]);
+    assert!(
+        c["comfort_band"].pass,
+        "still holding: {:?}",
+        c["comfort_band"]
+    );
     assert!(c["release"].pass, "release: {:?}", c["release"]);
     assert!(run.record.max_force_raw <= cap());
 }
 
 #[test]
-#[ignore = "fails on the system as built: of 7 quick-preset trials (one per behaviour, seen \
-            partner) the delayed-start hug reads 255 raw on right_forearm_proximal_0 at 8.47 s \
-            (cap 200); the others peak at 2-158 raw"]
+#[ignore = "fails on the system as built (e6aed54): of 7 quick-preset trials (one per behaviour, \
+            seen partner) the short hug reads 255 raw on chest_right_2 at 4.57 s and the no-contact \
+            hug 255 raw on right_hand_1 at 6.93 s (cap 200); the others peak at 2-177 raw"]
 fn no_trial_exceeds_the_safety_cap() {
     let f = fixture();
     let cfg = OnlineConfig {
