@@ -4,6 +4,29 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
+/// Measurement-noise floor of the hug models (px² for keypoints, raw counts² for
+/// sensors), added to each observed DoF's training residual to give R.
+///
+/// The residual of a basis fit alone is tiny for smooth keypoint tracks and all-zero
+/// sensors, and the filter treats the strongly autocorrelated 30 Hz frames as
+/// independent, so with it alone (bip's generic default 1e-4) the ensemble collapses
+/// and the phase runs backwards. The value was selected by
+/// `hugbench sweep --param r_floor=100,1000,3000,10000,100000 --folds 5` on a paper
+/// preset dataset generated with seed 2021 — not the default seed 2020 the reported
+/// Table I uses — where 1e4 gave the lowest joint and force MAE for All and
+/// Group + OLS at look-ahead 0 (Group + OLS: 0.202 rad / 20.4 raw at 100, 0.135 /
+/// 10.8 at 1e4, 0.135 / 11.9 at 1e5; training mean trajectory 0.154 / 15.5).
+pub const HUG_R_FLOOR: f64 = 1.0e4;
+
+/// The BIP configuration hug experiments start from: bip's defaults with
+/// [`HUG_R_FLOOR`].
+pub fn hug_bip_config() -> bip::BipConfig {
+    bip::BipConfig {
+        r_floor: HUG_R_FLOOR,
+        ..bip::BipConfig::default()
+    }
+}
+
 /// Everything `table1` needs besides the dataset and the master seed. TOML section
 /// `[table1]` of `--config` (with `[table1.bip]` mirroring [`bip::BipConfig`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -29,7 +52,7 @@ impl Default for Table1Config {
         Table1Config {
             folds: 10,
             look_aheads: vec![0.0, 0.05, 0.10],
-            bip: bip::BipConfig::default(),
+            bip: hug_bip_config(),
             sensor_noise_raw: 0.0,
             pose_noise_px: 0.0,
             plot_demo: 0,

@@ -26,7 +26,7 @@ mod markdown;
 mod sweep;
 mod table;
 
-pub use config::{Table1Config, look_ahead_key};
+pub use config::{HUG_R_FLOOR, Table1Config, hug_bip_config, look_ahead_key};
 pub use data::{
     Mapping, Noise, RAW_DOFS, column_means as column_means_of, raw_series, training_series,
 };

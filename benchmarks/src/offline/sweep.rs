@@ -32,7 +32,7 @@ fn as_usize(name: &str, v: Value) -> Result<usize> {
 /// `ensemble_size` → `bip.ensemble_size`; `basis_count` → `bip.basis_count`;
 /// `basis_width` → `bip.basis_variance`; `mi_threshold` → `bip.mifs.threshold`;
 /// `ols_tolerance` → `bip.ols.tolerance` (Group + OLS); `process_noise` →
-/// `bip.process_noise`; `look_ahead` → `look_aheads = [v]`; `sensor_noise` →
+/// `bip.process_noise`; `r_floor` → `bip.r_floor`; `look_ahead` → `look_aheads = [v]`; `sensor_noise` →
 /// `sensor_noise_raw`; `pose_noise` → `pose_noise_px`. `population` needs a dataset per
 /// point and is refused here.
 pub fn apply_point(base: &Table1Config, master: u64, p: &Point) -> Result<(Table1Config, u64)> {
@@ -50,6 +50,7 @@ pub fn apply_point(base: &Table1Config, master: u64, p: &Point) -> Result<(Table
                 c.bip.ols = Some(o);
             }
             "process_noise" => c.bip.process_noise = v.as_f64(),
+            "r_floor" => c.bip.r_floor = v.as_f64(),
             "look_ahead" => c.look_aheads = vec![v.as_f64()],
             "sensor_noise" => c.sensor_noise_raw = v.as_f64(),
             "pose_noise" => c.pose_noise_px = v.as_f64(),

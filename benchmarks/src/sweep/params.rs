@@ -170,6 +170,13 @@ impl Registry {
                 "phase process-noise intensity q of the piecewise white-noise model",
             ),
             p(
+                "r_floor",
+                Kind::Float,
+                1e-12,
+                1e9,
+                "BIP measurement-noise floor added to each observed DoF's training residual (px², raw counts²)",
+            ),
+            p(
                 "look_ahead",
                 Kind::Float,
                 0.0,

@@ -140,6 +140,7 @@ fn every_standard_parameter_of_issue_8_is_registered() {
         "mi_threshold",
         "ols_tolerance",
         "process_noise",
+        "r_floor",
         "look_ahead",
         "sensor_noise",
         "pose_noise",
