@@ -297,8 +297,15 @@ mod tests {
             source: std::io::Error,
         }
         let io = std::io::Error::new(std::io::ErrorKind::NotFound, "No such file");
-        let e = anyhow::Error::from(Wrapped { path: "e.jsonl".into(), source: io }).context("loading episode");
-        assert_eq!(error_line("render", &e), "hugbench render: loading episode: e.jsonl: No such file");
+        let e = anyhow::Error::from(Wrapped {
+            path: "e.jsonl".into(),
+            source: io,
+        })
+        .context("loading episode");
+        assert_eq!(
+            error_line("render", &e),
+            "hugbench render: loading episode: e.jsonl: No such file"
+        );
     }
 
     #[test]

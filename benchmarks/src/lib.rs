@@ -13,8 +13,8 @@ pub mod offline;
 pub mod online;
 pub mod plots;
 pub mod progress;
-pub mod report;
 pub mod render;
+pub mod report;
 pub mod stats;
 pub mod sweep;
 

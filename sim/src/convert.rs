@@ -33,7 +33,10 @@ pub fn rot_from_rapier(q: Quat) -> UnitQuaternion<f64> {
 
 /// nalgebra isometry → rapier pose.
 pub fn iso_to_rapier(iso: &Isometry3<f64>) -> Pose {
-    Pose::from_parts(vec_to_rapier(&iso.translation.vector), rot_to_rapier(&iso.rotation))
+    Pose::from_parts(
+        vec_to_rapier(&iso.translation.vector),
+        rot_to_rapier(&iso.rotation),
+    )
 }
 
 /// rapier pose → nalgebra isometry.

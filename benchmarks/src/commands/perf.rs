@@ -208,7 +208,8 @@ pub fn measure_sim(common: &Common) -> std::result::Result<(f64, f64, serde_json
     let cfg = EpisodeConfig::default();
     let seed = common.seed();
     let t = Instant::now();
-    let one = run_episode(&model, &spec, Behaviour::StandardHugShort, &cfg, seed).map_err(|e| e.to_string())?;
+    let one = run_episode(&model, &spec, Behaviour::StandardHugShort, &cfg, seed)
+        .map_err(|e| e.to_string())?;
     let wall = t.elapsed().as_secs_f64();
     let rtf = one.summary.duration_s / wall;
     let pool = common.pool().map_err(|e| e.to_string())?;
@@ -218,9 +219,15 @@ pub fn measure_sim(common: &Common) -> std::result::Result<(f64, f64, serde_json
         (0..jobs)
             .into_par_iter()
             .map(|k| {
-                run_episode(&model, &spec, Behaviour::StandardHugShort, &cfg, seed + 1 + k as u64)
-                    .map(|o| o.summary.duration_s)
-                    .map_err(|e| e.to_string())
+                run_episode(
+                    &model,
+                    &spec,
+                    Behaviour::StandardHugShort,
+                    &cfg,
+                    seed + 1 + k as u64,
+                )
+                .map(|o| o.summary.duration_s)
+                .map_err(|e| e.to_string())
             })
             .collect()
     });
