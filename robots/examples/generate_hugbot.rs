@@ -125,7 +125,11 @@ struct Cap {
 }
 
 fn caps() -> [Cap; 8] {
-    let c = |centre, bare_radius, length| Cap { centre, bare_radius, length };
+    let c = |centre, bare_radius, length| Cap {
+        centre,
+        bare_radius,
+        length,
+    };
     [
         c([-0.075, 0.0, 0.06], 0.06, 0.03),
         c([0.0, 0.0, -0.1915], 0.06, 0.283),
@@ -299,10 +303,42 @@ fn main() -> std::io::Result<()> {
         let c = caps();
         let r = |k: usize| c[k].bare_radius + FOAM;
         let (f0, fm, f1) = FOREARM_PADS;
-        prism(&mut pads, &format!("{side}_link7"), &format!("{side}_hand"), 4, r(7), HAND_PADS, 0.0);
-        prism(&mut pads, &format!("{side}_link5"), &format!("{side}_forearm_distal"), 4, r(5), (fm, f1), 0.0);
-        prism(&mut pads, &format!("{side}_link5"), &format!("{side}_forearm_proximal"), 4, r(5), (f0, fm), 0.0);
-        prism(&mut pads, &format!("{side}_link3"), &format!("{side}_upper_arm"), 5, r(3), UPPER_ARM_PADS, 0.0);
+        prism(
+            &mut pads,
+            &format!("{side}_link7"),
+            &format!("{side}_hand"),
+            4,
+            r(7),
+            HAND_PADS,
+            0.0,
+        );
+        prism(
+            &mut pads,
+            &format!("{side}_link5"),
+            &format!("{side}_forearm_distal"),
+            4,
+            r(5),
+            (fm, f1),
+            0.0,
+        );
+        prism(
+            &mut pads,
+            &format!("{side}_link5"),
+            &format!("{side}_forearm_proximal"),
+            4,
+            r(5),
+            (f0, fm),
+            0.0,
+        );
+        prism(
+            &mut pads,
+            &format!("{side}_link3"),
+            &format!("{side}_upper_arm"),
+            5,
+            r(3),
+            UPPER_ARM_PADS,
+            0.0,
+        );
     }
     u.push_str("</robot>\n");
     grid(&mut pads, "chest", 0.15, 1.0, 4, 0.80, 1.35);
