@@ -224,10 +224,10 @@ fn check_physics(a: &Path, b: &Path) {
 /// short.
 const SHORT_ONLINE: &str = "[online]\nlong_hugs = 1\nshort_hugs = 1\nedge_trials = 1\nnovel_partners = 0\nmax_duration_s = 15.0\n";
 
+/// The quick preset end to end on the physics generator: `generate --preset quick`,
+/// Table I (5 folds) and the (shortened) online protocol, twice with the same seed and
+/// different `--jobs`.
 #[test]
-#[ignore = "fails on the generator as built: `generate --preset quick` keeps 2 of its 12 demos \
-            (both arms in contact < 0.5 s in the others), and Table I's 5 folds need more (table1 \
-            stops with `5 folds need more kept demos than 2`)"]
 fn physics_quick_reproduction_is_complete_and_deterministic() {
     let dir = tempfile::tempdir().unwrap();
     let cfg = dir.path().join("short.toml");
@@ -236,25 +236,5 @@ fn physics_quick_reproduction_is_complete_and_deterministic() {
     let (a, b) = (dir.path().join("a"), dir.path().join("b"));
     reproduce_physics(&a, 7, 2, &["--config", cfg_s]);
     reproduce_physics(&b, 7, 1, &["--config", cfg_s]);
-    check_physics(&a, &b);
-}
-
-/// The same physics pipeline with the partners starting at the paper preset's distance
-/// (`[episode]` defaults, for generation and online) and 2 folds: the quick preset's
-/// close start leaves too few kept demos for cross-validation (test above).
-#[test]
-fn physics_reproduction_with_the_default_start_is_complete_and_deterministic() {
-    let dir = tempfile::tempdir().unwrap();
-    let cfg = dir.path().join("far.toml");
-    std::fs::write(&cfg, format!("[episode]\n{SHORT_ONLINE}[online.episode]\n")).unwrap();
-    let cfg_s = cfg.to_str().unwrap();
-    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
-    let t = std::time::Instant::now();
-    reproduce_physics(&a, 2020, 2, &["--config", cfg_s, "--folds", "2"]);
-    println!(
-        "one physics reproduction: {:.1} s",
-        t.elapsed().as_secs_f64()
-    );
-    reproduce_physics(&b, 2020, 1, &["--config", cfg_s, "--folds", "2"]);
     check_physics(&a, &b);
 }
