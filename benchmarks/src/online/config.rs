@@ -175,6 +175,8 @@ pub struct OnlineConfig {
     /// Phase look-ahead of the references sent to the robot (phase units, 0–1).
     pub lookahead: f64,
     /// Base BIP configuration; the variant sets features / groups / OLS on top.
+    /// Default: the offline protocol's (`crate::offline::hug_bip_config`, measurement-
+    /// noise floor `HUG_R_FLOOR`), so that Table I and the online test judge one model.
     pub bip: bip::BipConfig,
     /// Standard long hugs per partner (paper: 6).
     pub long_hugs: usize,
@@ -211,7 +213,7 @@ impl Default for OnlineConfig {
         OnlineConfig {
             variant: "group_ols".into(),
             lookahead: 0.05,
-            bip: bip::BipConfig::default(),
+            bip: crate::offline::hug_bip_config(),
             long_hugs: 6,
             short_hugs: 6,
             edge_trials: 2,
