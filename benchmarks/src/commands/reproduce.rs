@@ -74,6 +74,9 @@ pub fn online_stage(
     if population > 0 {
         command.push_str(&format!(" --population {population}"));
     }
+    if let Some(c) = &common.config {
+        command.push_str(&format!(" --config {}", c.display()));
+    }
     if *source == DataSource::Synthetic {
         return Ok((
             OnlineSection::NotRun {
