@@ -87,6 +87,17 @@ pub struct KindBasis {
     pub variance: f64,
 }
 
+/// A measurement-noise floor for all DoFs of one kind, replacing [`BipConfig::r_floor`]
+/// for them (kinds are measured in different units: pixels, raw counts).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KindFloor {
+    /// DoF kind it applies to.
+    pub kind: DofKind,
+    /// Floor added to the DoF's training MSE (DoF units²).
+    pub floor: f64,
+}
+
 /// Everything `fit` needs. Units: phase is dimensionless in [0, 1]; phase velocity is phase
 /// per sample; R and its floor are in the DoF's own squared units.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -116,6 +127,8 @@ pub struct BipConfig {
     pub process_noise: f64,
     /// Added to each DoF's training reconstruction MSE to give R (DoF units²).
     pub r_floor: f64,
+    /// Per-kind floors overriding `r_floor` for the DoFs of that kind.
+    pub kind_r_floors: Vec<KindFloor>,
     /// Ensemble size cap; with fewer than the demos a seeded subset is used. `None` = all.
     pub ensemble_size: Option<usize>,
     /// Master seed (ensemble subset, filter perturbations).
@@ -136,6 +149,7 @@ impl Default for BipConfig {
             ols: None,
             process_noise: 1e-8,
             r_floor: 1e-4,
+            kind_r_floors: Vec::new(),
             ensemble_size: None,
             seed: 0,
         }
@@ -165,6 +179,14 @@ fn non_negative(field: &str, v: f64) -> Result<()> {
 }
 
 impl BipConfig {
+    /// The measurement-noise floor of DoFs of `kind`.
+    pub fn r_floor_of(&self, kind: DofKind) -> f64 {
+        self.kind_r_floors
+            .iter()
+            .find(|k| k.kind == kind)
+            .map_or(self.r_floor, |k| k.floor)
+    }
+
     /// Checks every field; the error names the first offending one.
     pub fn validate(&self) -> Result<()> {
         if self.basis_count == 0 {
@@ -190,6 +212,15 @@ impl BipConfig {
         }
         non_negative("process_noise", self.process_noise)?;
         positive("r_floor", self.r_floor)?;
+        for (i, kf) in self.kind_r_floors.iter().enumerate() {
+            positive(&format!("kind_r_floors[{i}].floor"), kf.floor)?;
+            if self.kind_r_floors[..i].iter().any(|o| o.kind == kf.kind) {
+                return Err(config_err(
+                    &format!("kind_r_floors[{i}].kind"),
+                    format!("{:?} appears twice", kf.kind),
+                ));
+            }
+        }
         if let Some(e) = self.ensemble_size
             && e < 2
         {

@@ -194,7 +194,11 @@ impl BipConfig {
         for v in &mut mse {
             *v /= demos.len() as f64;
         }
-        let r_diag = mse.iter().map(|v| v + self.r_floor).collect();
+        let r_diag = mse
+            .iter()
+            .zip(&layout.kinds)
+            .map(|(v, &k)| v + self.r_floor_of(k))
+            .collect();
         Ok(Model {
             format_version: FORMAT_VERSION,
             config: self.clone(),

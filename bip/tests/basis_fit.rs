@@ -1,7 +1,7 @@
 //! Basis fit oracles: exact recovery, residual variance of least squares, R = MSE + floor,
 //! gap filling.
 
-use bip::{BipConfig, Dataset, DofKind, DofLayout, GaussianBasis, fill_gaps};
+use bip::{BipConfig, Dataset, DofKind, DofLayout, GaussianBasis, KindFloor, fill_gaps};
 use nalgebra::DMatrix;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -61,7 +61,9 @@ fn residual_variance_and_r_diag() {
         r_floor: 1e-3,
         ..Default::default()
     };
-    let m = cfg.fit(&Dataset::new(layout, demos).unwrap()).unwrap();
+    let m = cfg
+        .fit(&Dataset::new(layout, demos.clone()).unwrap())
+        .unwrap();
     let rep = m.report();
     let expect = sigma * sigma * (t - bcount) as f64 / t as f64;
     assert!(
@@ -76,6 +78,43 @@ fn residual_variance_and_r_diag() {
     );
     assert!((rep.r_diag[0] - rep.reconstruction_mse[0] - 1e-3).abs() < 1e-15);
     assert!((rep.r_diag[1] - 1e-3).abs() < 1e-9);
+
+    // A per-kind floor replaces the global one for that kind only.
+    let cfg = BipConfig {
+        kind_r_floors: vec![KindFloor {
+            kind: DofKind::Pose,
+            floor: 2.0,
+        }],
+        ..cfg
+    };
+    let layout = DofLayout::new(
+        vec!["noisy".into(), "clean".into()],
+        vec![DofKind::Pose, DofKind::Joint],
+    )
+    .unwrap();
+    let m2 = cfg.fit(&Dataset::new(layout, demos).unwrap()).unwrap();
+    let rep2 = m2.report();
+    assert!((rep2.r_diag[0] - rep2.reconstruction_mse[0] - 2.0).abs() < 1e-12);
+    assert!((rep2.r_diag[1] - 1e-3).abs() < 1e-9);
+    let dup = BipConfig {
+        kind_r_floors: vec![
+            KindFloor {
+                kind: DofKind::Pose,
+                floor: 1.0,
+            },
+            KindFloor {
+                kind: DofKind::Pose,
+                floor: 3.0,
+            },
+        ],
+        ..BipConfig::default()
+    };
+    assert!(
+        dup.validate()
+            .unwrap_err()
+            .to_string()
+            .contains("kind_r_floors[1].kind")
+    );
 }
 
 #[test]
