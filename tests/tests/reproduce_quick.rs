@@ -217,6 +217,24 @@ fn check_physics(a: &Path, b: &Path) {
         assert_eq!(&png[..4], b"\x89PNG", "{f}.png");
     }
     assert!(report.contains("hugbench online --data"));
+    // Snapshot strips (paper Fig. 5): a standard hug, a long hug and an edge case, each
+    // linked from the report, a real PNG, and a recording identical between the runs.
+    for name in ["standard_hug", "long_hug", "edge_case_hugging_the_air"] {
+        for view in ["side", "top"] {
+            let rel = format!("snapshots/{name}/strip_{view}.png");
+            assert!(report.contains(&rel), "{rel} not linked");
+            let png = std::fs::read(a.join(&rel)).unwrap();
+            assert_eq!(&png[..4], b"\x89PNG", "{rel}");
+        }
+        let ep = format!("snapshots/{name}/episode.jsonl");
+        let rec = sim::record::Recording::read(&a.join(&ep)).unwrap();
+        assert!(rec.frames.len() > 30, "{ep}: {} frames", rec.frames.len());
+        assert_eq!(
+            std::fs::read(a.join(&ep)).unwrap(),
+            std::fs::read(b.join(&ep)).unwrap(),
+            "{ep} differs"
+        );
+    }
 }
 
 /// Config of the physics runs: a shortened online protocol (the seen partner only, 1

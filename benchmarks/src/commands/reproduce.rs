@@ -2,7 +2,8 @@
 //! protocol, and `OUT/report.md` tying them together.
 //!
 //! Layout: `OUT/data/` (dataset), `OUT/table1/` (table1.json, table1.md, figures),
-//! `OUT/online/` (online.json, online.md, figures; not with `--synthetic`), `OUT/report.md`.
+//! `OUT/online/` (online.json, online.md, figures), `OUT/snapshots/` (recorded episodes and
+//! snapshot strips; neither with `--synthetic`), `OUT/report.md`.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -19,8 +20,9 @@ pub struct Args {
     /// Output directory (data/, table1/, online/, report.md)
     #[arg(long, value_name = "OUT")]
     pub out: PathBuf,
-    /// Protocol size
-    #[arg(long, value_enum, default_value_t = Preset::Quick)]
+    /// Protocol size: `paper` (the default) is the paper's protocol, `quick` a small one
+    /// for checks
+    #[arg(long, value_enum, default_value_t = Preset::Paper)]
     pub preset: Preset,
     /// Use this existing dataset instead of generating one
     #[arg(long, value_name = "DIR", conflicts_with = "synthetic")]
@@ -224,6 +226,30 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
         });
     }
 
+    // Snapshot strips (paper Fig. 5) of scripted-operator episodes; skipped for the
+    // synthetic fixture, which has no simulated partners.
+    let snapshots_md = if args.synthetic {
+        None
+    } else {
+        let t = Instant::now();
+        let snap_dir = out.join("snapshots");
+        let model = robots::RobotModel::builtin()?;
+        let shots =
+            crate::render::snapshots::write_snapshots(&model, args.preset, seed, &snap_dir)?;
+        stages.push(Stage {
+            name: "snapshots".into(),
+            command: format!(
+                "hugbench render --episode {} --out DIR (one per episode under {})",
+                shots
+                    .first()
+                    .map_or_else(String::new, |s| s.episode.display().to_string()),
+                snap_dir.display()
+            ),
+            wall_s: t.elapsed().as_secs_f64(),
+        });
+        Some(crate::render::snapshots::snapshots_markdown(&shots, out))
+    };
+
     let mut command = format!(
         "hugbench reproduce --out {} --preset {} --seed {seed}",
         out.display(),
@@ -256,6 +282,7 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
         table1_md: offline::table1_markdown(&run.result),
         table1_dir: rel(&t1_dir),
         online,
+        snapshots_md,
         stages,
     };
     report::write_report(out, &rep)?;

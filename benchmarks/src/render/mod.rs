@@ -16,6 +16,7 @@ pub mod gif;
 pub mod image;
 pub mod overlay;
 pub mod scene;
+pub mod snapshots;
 pub mod synthetic;
 pub mod view;
 

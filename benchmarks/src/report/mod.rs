@@ -73,6 +73,8 @@ pub struct ReproduceReport<'a> {
     pub table1_dir: String,
     /// Online section.
     pub online: OnlineSection,
+    /// Snapshot-strip section (markdown, paths relative to the report), if drawn.
+    pub snapshots_md: Option<String>,
     /// Stages in order.
     pub stages: Vec<Stage>,
 }
@@ -167,6 +169,9 @@ pub fn render_report(r: &ReproduceReport<'_>) -> String {
         OnlineSection::Done { markdown } => {
             let _ = writeln!(o, "{markdown}\n");
         }
+    }
+    if let Some(md) = &r.snapshots_md {
+        let _ = writeln!(o, "{md}");
     }
     let _ = writeln!(o, "## How this differs from the paper\n");
     let _ = writeln!(
