@@ -78,18 +78,23 @@ fn fixture() -> &'static Fixture {
 /// One closed-loop trial of `behaviour` against the seen partner (protocol index
 /// `index`, which seeds it).
 fn trial(behaviour: Behaviour, index: usize) -> TrialRun {
+    trial_with(behaviour, index, &fixture().cfg)
+}
+
+/// [`trial`] under the online settings `cfg`.
+fn trial_with(behaviour: Behaviour, index: usize, cfg: &OnlineConfig) -> TrialRun {
     let f = fixture();
     let map = LoopMap::new(&f.trained, &f.robot).unwrap();
     let geometry = Geometry::new(&f.robot).unwrap();
-    let faults = f.cfg.faults.resolve(&f.robot).unwrap();
-    let episode = online::episode_config(&f.cfg, &f.data).unwrap();
+    let faults = cfg.faults.resolve(&f.robot).unwrap();
+    let episode = online::episode_config(cfg, &f.data).unwrap();
     let ctx = online::run::TrialContext {
         robot: &f.robot,
         trained: &f.trained,
         map: &map,
         geometry: &geometry,
         faults: &faults,
-        cfg: &f.cfg,
+        cfg,
         episode: &episode,
         seed: SEED,
     };
@@ -387,4 +392,31 @@ fn the_scripted_operator_reference_run() {
     }
     let md = online::online_markdown(&run.result, "");
     assert!(md.contains("Reference run: the robot is driven by the scripted teleoperator"));
+}
+
+/// `online --record`: the trial's recording holds every frame with the sensors the
+/// criteria judged and the model's phase estimate, survives its file exactly, and
+/// renders; without it nothing is recorded.
+#[test]
+fn a_recorded_trial_matches_its_run_and_renders() {
+    let cfg = OnlineConfig {
+        record: true,
+        ..fixture().cfg.clone()
+    };
+    let run = trial_with(Behaviour::StandardHugShort, 0, &cfg);
+    let rec = run.recording.as_ref().expect("a recording");
+    assert_eq!(rec.frames.len(), run.sensors.len());
+    assert_eq!(rec.frames.len(), run.ticks.len());
+    for ((f, s), t) in rec.frames.iter().zip(&run.sensors).zip(&run.ticks) {
+        assert_eq!(f.sensors_raw.as_slice(), s.as_slice());
+        assert_eq!(f.phase_estimate, Some(t.phase.phase as f32));
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("t.jsonl");
+    rec.write(&path).unwrap();
+    assert_eq!(&sim::record::Recording::read(&path).unwrap(), rec);
+    let png = dir.path().join("strip.png");
+    benchmarks::render::write_snapshot_strip(rec, benchmarks::render::View::Side, &png).unwrap();
+    assert_eq!(&std::fs::read(&png).unwrap()[..4], b"\x89PNG");
+    assert!(trial(Behaviour::DoingNothing, 1).recording.is_none());
 }

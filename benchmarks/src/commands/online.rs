@@ -44,6 +44,9 @@ pub struct Args {
     /// Also write one CSV of per-frame signals per trial into OUT/traces/
     #[arg(long)]
     pub traces: bool,
+    /// Also keep each trial's episode recording in OUT/episodes/ (for `hugbench render`)
+    #[arg(long)]
+    pub record: bool,
     /// Run the protocol once per named perception fault (repeatable; `all` = every
     /// preset: none, dead_left_hand, dead_back, stuck_chest, stuck_left_upper_arm,
     /// occlusion_1s, occlusion_3s) into OUT/faults/NAME/, with OUT/faults.json and
@@ -86,6 +89,9 @@ pub fn config(args: &Args, common: &Common) -> anyhow::Result<OnlineConfig> {
     }
     if let Some(l) = args.lookahead {
         cfg.lookahead = l;
+    }
+    if args.record {
+        cfg.record = true;
     }
     cfg.validate()?;
     Ok(cfg)
@@ -215,6 +221,9 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
     )?;
     if args.traces {
         online::write_traces(&run, &args.out)?;
+    }
+    if cfg.record {
+        online::write_recordings(&run, &args.out)?;
     }
     let s = &run.result.success_rate;
     let rate = |r: &online::Rate| format!("{}/{}", r.successes, r.trials);

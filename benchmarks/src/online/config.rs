@@ -206,6 +206,9 @@ pub struct OnlineConfig {
     /// sees the partner's true distance: a reference for what the criteria give a
     /// controller that behaves like the demonstrations; perception faults do not apply).
     pub controller: String,
+    /// Keep each trial's episode recording (`OUT/episodes/*.jsonl`, drawn by
+    /// `hugbench render`); `hugbench online --record` sets it.
+    pub record: bool,
 }
 
 impl Default for OnlineConfig {
@@ -225,6 +228,7 @@ impl Default for OnlineConfig {
             criteria: CriteriaConfig::default(),
             faults: super::Faults::default(),
             controller: "bip".into(),
+            record: false,
         }
     }
 }

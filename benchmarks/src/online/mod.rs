@@ -86,7 +86,7 @@ pub fn episode_config(cfg: &OnlineConfig, data: &Dataset) -> Result<EpisodeConfi
     };
     ep.max_duration_s = cfg.max_duration_s;
     ep.tail_s = cfg.tail_s;
-    ep.record_frames = false;
+    ep.record_frames = cfg.record;
     ep.validate()
         .map_err(|e| Error::arg("online.episode", e.to_string()))?;
     Ok(ep)
@@ -267,6 +267,26 @@ pub fn write_traces(run: &OnlineRun, out: &Path) -> Result<Vec<PathBuf>> {
             r.record.index, r.record.partner, r.record.behaviour
         ));
         crate::io::write_atomic(&f, s.as_bytes())?;
+        files.push(f);
+    }
+    Ok(files)
+}
+
+/// Writes each recorded trial (`OnlineConfig::record`) as
+/// `out/episodes/<index>_<partner>_<behaviour>.jsonl` (`sim::record` format, with the
+/// model's phase estimate per frame), which `hugbench render --episode` draws.
+pub fn write_recordings(run: &OnlineRun, out: &Path) -> Result<Vec<PathBuf>> {
+    let dir = out.join("episodes");
+    let mut files = Vec::new();
+    for r in run.protocol.iter().chain(&run.population) {
+        let Some(rec) = &r.recording else { continue };
+        std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, "create directory", e))?;
+        let f = dir.join(format!(
+            "{:03}_{}_{}.jsonl",
+            r.record.index, r.record.partner, r.record.behaviour
+        ));
+        rec.write(&f)
+            .map_err(|e| Error::invalid(&f, "recording", e.to_string()))?;
         files.push(f);
     }
     Ok(files)

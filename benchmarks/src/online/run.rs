@@ -183,6 +183,9 @@ pub struct TrialRun {
     pub shoulder_px: Vec<f64>,
     /// Partner ground truth.
     pub truth: sim::partner::GroundTruth,
+    /// The episode recording (`sim::record`, with the model's phase estimate per
+    /// frame), when the episode settings record frames (`hugbench online --record`).
+    pub recording: Option<sim::record::Recording>,
 }
 
 /// Everything a trial needs that is shared by all trials.
@@ -391,6 +394,22 @@ pub fn run_trial(
             }
         })
         .collect();
+    let recording = match &out.records {
+        Some(records) => {
+            let description = format!(
+                "online trial {} ({}): {} by {}, seed {seed}",
+                plan.index, ctx.cfg.controller, plan.behaviour, spec.name
+            );
+            let mut rec =
+                sim::record::Recording::from_episode(ctx.robot, ctx.episode, records, description)
+                    .map_err(context)?;
+            for (f, t) in rec.frames.iter_mut().zip(&ticks) {
+                f.phase_estimate = Some(t.phase.phase as f32);
+            }
+            Some(rec)
+        }
+        None => None,
+    };
     Ok(TrialRun {
         record,
         ticks,
@@ -398,5 +417,6 @@ pub fn run_trial(
         sensors: out.sensors,
         shoulder_px,
         truth,
+        recording,
     })
 }
