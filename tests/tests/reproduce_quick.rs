@@ -256,3 +256,42 @@ fn physics_quick_reproduction_is_complete_and_deterministic() {
     reproduce_physics(&b, 7, 1, &["--config", cfg_s]);
     check_physics(&a, &b);
 }
+
+/// `reproduce --partners` hands the file to the generator: a damaged file is one error
+/// naming it before anything is generated; it cannot be combined with `--synthetic`.
+#[test]
+fn reproduce_with_a_bad_partner_file_names_it_and_writes_no_data() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("partners.toml");
+    std::fs::write(&bad, "[[partner]]\nname = \"x\"\nstature_m = 0.3\n").unwrap();
+    let out = dir.path().join("out");
+    let (out_s, bad_s) = (out.to_str().unwrap(), bad.to_str().unwrap());
+    let e = run_args([
+        "hugbench",
+        "reproduce",
+        "--out",
+        out_s,
+        "--preset",
+        "quick",
+        "--partners",
+        bad_s,
+        "--quiet",
+    ])
+    .unwrap_err();
+    let line = benchmarks::cli::error_line("reproduce", &e);
+    assert!(line.contains("partners.toml"), "{line}");
+    assert!(!out.join("data/manifest.json").exists());
+    assert!(
+        run_args([
+            "hugbench",
+            "reproduce",
+            "--out",
+            out_s,
+            "--synthetic",
+            "--partners",
+            bad_s
+        ])
+        .is_err(),
+        "--partners with --synthetic was accepted"
+    );
+}

@@ -42,14 +42,18 @@ fn process_cpu_s() -> Option<f64> {
     Some(ticks / 100.0)
 }
 
-/// Runs the command.
-pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
-    let model = RobotModel::builtin().context("built-in robot model")?;
-    let partners = match &args.partners {
+/// The generation protocol of `preset` with the `--seed`, the partner file (if any)
+/// and the `[episode]` config section applied.
+pub fn protocol(
+    preset: Preset,
+    partners: Option<&std::path::Path>,
+    common: &Common,
+) -> anyhow::Result<Protocol> {
+    let partners = match partners {
         Some(p) => Some(sim::partner::read_partners(p)?),
         None => None,
     };
-    let mut protocol = Protocol::preset(args.preset, common.seed(), partners)?;
+    let mut protocol = Protocol::preset(preset, common.seed(), partners)?;
     if common.config.is_some() {
         let table = common.config_table()?;
         if table.contains_key("episode") {
@@ -57,6 +61,13 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
             protocol.validate()?;
         }
     }
+    Ok(protocol)
+}
+
+/// Runs the command.
+pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
+    let model = RobotModel::builtin().context("built-in robot model")?;
+    let protocol = protocol(args.preset, args.partners.as_deref(), common)?;
     let keep: KeepCriterion = common.config_section("keep")?;
     let pool = common.pool()?;
     let bar = common.progress("generate");

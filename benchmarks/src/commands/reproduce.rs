@@ -27,6 +27,10 @@ pub struct Args {
     /// Use this existing dataset instead of generating one
     #[arg(long, value_name = "DIR", conflicts_with = "synthetic")]
     pub data: Option<PathBuf>,
+    /// Partner specs (TOML from `hugbench partners sample`) for the generated dataset
+    /// (and hence the online protocol's partners) instead of the preset's
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["data", "synthetic"])]
+    pub partners: Option<PathBuf>,
     /// Use the synthetic hug-like fixture instead of the simulator (a pipeline check; the
     /// report says so)
     #[arg(long)]
@@ -147,12 +151,17 @@ fn dataset_stage(
             ),
         ));
     }
-    let cmd = format!(
+    let mut cmd = format!(
         "hugbench generate --out {} --preset {} --seed {seed}",
         data_dir.display(),
         args.preset.as_str()
     );
-    if let Ok(m) = dataset::load_manifest(data_dir)
+    if let Some(p) = &args.partners {
+        cmd.push_str(&format!(" --partners {}", p.display()));
+    }
+    // With a partner file, generate itself decides which demos can be reused.
+    if args.partners.is_none()
+        && let Ok(m) = dataset::load_manifest(data_dir)
         && m.seed == seed
         && m.preset == args.preset.as_str()
     {
@@ -161,7 +170,7 @@ fn dataset_stage(
     let gen_args = super::generate::Args {
         out: data_dir.to_path_buf(),
         preset: args.preset,
-        partners: None,
+        partners: args.partners.clone(),
         record: false,
     };
     super::generate::run(&gen_args, common)?;
@@ -234,8 +243,8 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
         let t = Instant::now();
         let snap_dir = out.join("snapshots");
         let model = robots::RobotModel::builtin()?;
-        let shots =
-            crate::render::snapshots::write_snapshots(&model, args.preset, seed, &snap_dir)?;
+        let protocol = super::generate::protocol(args.preset, args.partners.as_deref(), common)?;
+        let shots = crate::render::snapshots::write_snapshots(&model, &protocol, seed, &snap_dir)?;
         stages.push(Stage {
             name: "snapshots".into(),
             command: format!(
@@ -260,6 +269,9 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
     }
     if let Some(d) = &args.data {
         command.push_str(&format!(" --data {}", d.display()));
+    }
+    if let Some(p) = &args.partners {
+        command.push_str(&format!(" --partners {}", p.display()));
     }
     if let Some(f) = args.folds {
         command.push_str(&format!(" --folds {f}"));

@@ -1,6 +1,6 @@
 //! The snapshot strips of `hugbench reproduce` (paper Fig. 5): one standard hug, one
 //! long hug and one edge case (hugging the air), demonstrated by the scripted operator
-//! with the first training participant of the preset and its episode settings. Each
+//! with the first training participant of the dataset's protocol and its episode settings. Each
 //! episode is recorded (`OUT/<name>/episode.jsonl`, the `sim::record` format, so
 //! `hugbench render --episode` can redraw it from any view or as a GIF) and drawn as a
 //! side-view and a top-view strip of five evenly spaced snapshots.
@@ -13,7 +13,6 @@ use sim::partner::Behaviour;
 use sim::record::Recording;
 
 use super::{View, write_snapshot_strip};
-use crate::commands::Preset;
 use crate::error::{Error, Result};
 use crate::generate::Protocol;
 
@@ -51,14 +50,14 @@ pub struct Snapshot {
     pub top: PathBuf,
 }
 
-/// Records and draws [`EPISODES`] into `out`, seeded from `seed`.
+/// Records and draws [`EPISODES`] into `out` with the first participant and the
+/// episode settings of `protocol` (the dataset's), seeded from `seed`.
 pub fn write_snapshots(
     model: &RobotModel,
-    preset: Preset,
+    protocol: &Protocol,
     seed: u64,
     out: &Path,
 ) -> Result<Vec<Snapshot>> {
-    let protocol = Protocol::preset(preset, seed, None)?;
     let participant = protocol
         .participants
         .first()
