@@ -12,6 +12,7 @@ use super::OnlineRun;
 use super::run::TrialRun;
 use super::summary::{back_max, figure9_trial, left_inferred, pearson};
 use crate::error::{Error, Result};
+use crate::plots::range;
 
 const SIZE: (u32, u32) = (1500, 1000);
 const BLUE: RGBColor = RGBColor(31, 119, 180);
@@ -37,19 +38,6 @@ struct Span {
     color: RGBColor,
     from: f64,
     to: f64,
-}
-
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-    if !lo.is_finite() {
-        return (0.0, 1.0);
-    }
-    let pad = ((hi - lo) * 0.06).max(1e-6);
-    (lo - pad, hi + pad)
 }
 
 fn panel<DB: DrawingBackend>(

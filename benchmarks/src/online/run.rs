@@ -5,7 +5,7 @@
 use bip::PhaseEstimate;
 use robots::RobotModel;
 use serde::{Deserialize, Serialize};
-use sim::episode::{EpisodeConfig, run_with_controller, stream};
+use sim::episode::{Controller, EpisodeConfig, run_with_controller, stream};
 use sim::partner::{Behaviour, TrialPlan};
 
 use super::config::OnlineConfig;
@@ -264,6 +264,10 @@ pub fn run_trial(
             e.to_string(),
         )
     };
+    let run = |ctrl: &mut dyn Controller| {
+        run_with_controller(ctx.robot, spec, plan.behaviour, ctx.episode, seed, ctrl)
+            .map_err(context)
+    };
     let (out, ticks) = if ctx.cfg.controller == "operator" {
         // The scripted teleoperator, seeded exactly as `sim::episode::run_episode` does.
         let op = sim::operator::ScriptedOperator::new(
@@ -273,16 +277,7 @@ pub fn run_trial(
         )
         .map_err(context)?;
         let mut ctrl = Traced::new(op, ctx.robot);
-        let out = run_with_controller(
-            ctx.robot,
-            spec,
-            plan.behaviour,
-            ctx.episode,
-            seed,
-            &mut ctrl,
-        )
-        .map_err(context)?;
-        (out, ctrl.into_trace())
+        (run(&mut ctrl)?, ctrl.into_trace())
     } else {
         let mut ctrl = BipController::new(
             &ctx.trained.model,
@@ -292,16 +287,7 @@ pub fn run_trial(
             fseed,
         )
         .with_faults(ctx.faults.clone());
-        let out = run_with_controller(
-            ctx.robot,
-            spec,
-            plan.behaviour,
-            ctx.episode,
-            seed,
-            &mut ctrl,
-        )
-        .map_err(context)?;
-        (out, ctrl.into_trace())
+        (run(&mut ctrl)?, ctrl.into_trace())
     };
     let signals = Signals::new(ctx.geometry, &out, &ticks);
     let plan_drawn = TrialPlan::draw(

@@ -9,7 +9,7 @@ use nalgebra::DMatrix;
 
 use crate::dataset::{Dataset, DofNames};
 use crate::error::{Error, Result};
-use crate::offline::{Mapping, raw_series, training_series};
+use crate::offline::{Mapping, column_means_of, raw_series, training_series};
 
 /// A trained model and the dataset columns it was trained on.
 #[derive(Debug, Clone)]
@@ -24,22 +24,6 @@ pub struct Trained {
     pub demos: usize,
     /// Participants of those demonstrations (sorted, unique): the "seen" partners.
     pub participants: Vec<String>,
-}
-
-fn column_means(series: &[DMatrix<f64>]) -> Vec<f64> {
-    let width = series.first().map_or(0, |m| m.ncols());
-    (0..width)
-        .map(|c| {
-            let (mut s, mut n) = (0.0, 0usize);
-            for m in series {
-                for v in m.column(c).iter().filter(|v| v.is_finite()) {
-                    s += v;
-                    n += 1;
-                }
-            }
-            if n == 0 { f64::NAN } else { s / n as f64 }
-        })
-        .collect()
 }
 
 /// Fits `variant` (on top of `base`, seeded with `seed`) on every kept demo of `data`.
@@ -65,7 +49,7 @@ pub fn train(
         .enumerate()
         .map(|(i, d)| raw_series(d, i, None))
         .collect();
-    let fallback = column_means(&series);
+    let fallback = column_means_of(&series.iter().collect::<Vec<_>>());
     let prepared: Vec<DMatrix<f64>> = series
         .iter()
         .map(|m| training_series(m, &fallback))

@@ -33,7 +33,8 @@ struct Band {
     points: Vec<(f64, f64, f64)>,
 }
 
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+/// Axis range of the finite `values`, padded by 6 % ((0, 1) when there are none).
+pub(crate) fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {

@@ -4,6 +4,7 @@
 
 mod figures;
 
+pub(crate) use figures::range;
 pub use figures::{draw_fig6, draw_fig7, draw_mae_lookahead};
 
 use std::path::{Path, PathBuf};
