@@ -41,6 +41,11 @@ pub struct RetargetConfig {
     pub force_cap_raw: f64,
     /// Outward pad speed while a sensor is over the cap (m/s).
     pub cap_backoff_speed_m_per_s: f64,
+    /// A chest or back pad over the cap makes both arms back off like an arm pad
+    /// does. Off: the arms hold instead (no channel presses harder; one above its
+    /// reference still loosens) — a torso pad is mostly loaded by the partner's own
+    /// embrace, which backing off does not relieve but turns into a let-go.
+    pub torso_cap_backoff: bool,
     /// On release (no reference force on an arm) the force offset of each joint
     /// returns towards the reference motion at this speed (rad/s).
     pub release_speed_rad_per_s: f64,
@@ -83,6 +88,7 @@ impl Default for RetargetConfig {
             dls_damping_m: 0.05,
             force_cap_raw: 160.0,
             cap_backoff_speed_m_per_s: 0.05,
+            torso_cap_backoff: true,
             release_speed_rad_per_s: 1.0,
             min_hand_distance_m: 0.02,
             max_motor_lead_rad: [0.1; 6],

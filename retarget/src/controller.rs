@@ -408,13 +408,16 @@ impl Retargeter {
         }
         let over_cap = |sensors: &[usize]| sensors.iter().any(|&s| measured[s] > cfg.force_cap_raw);
         let body_capped = over_cap(&self.body_sensors);
-        let mut arm_capped = [body_capped; 2];
+        // A torso pad over the cap: with `torso_cap_backoff` both arms back off;
+        // otherwise they hold (no channel presses harder, the force law may loosen).
+        let torso_hold = body_capped && !cfg.torso_cap_backoff;
+        let mut arm_capped = [body_capped && cfg.torso_cap_backoff; 2];
         for (c, ch) in Channel::ALL.iter().enumerate() {
             if over_cap(&self.pads[c].sensors) {
                 arm_capped[arm_of(*ch)] = true;
             }
         }
-        let capped = arm_capped[0] || arm_capped[1];
+        let capped = body_capped || arm_capped[0] || arm_capped[1];
 
         let poses = self.model.link_poses(&input.q)?;
         let axis = cfg.embrace_axis_m;
@@ -462,6 +465,12 @@ impl Retargeter {
                         continue;
                     }
                     -cfg.cap_backoff_speed_m_per_s
+                } else if torso_hold {
+                    if !contact {
+                        continue;
+                    }
+                    (cfg.admittance_gain_m_per_s_per_count * dead_band(r - m, db))
+                        .clamp(-cfg.max_pad_speed_m_per_s, 0.0)
                 } else if contact {
                     (cfg.admittance_gain_m_per_s_per_count * dead_band(r - m, db))
                         .clamp(-cfg.max_pad_speed_m_per_s, cfg.max_pad_speed_m_per_s)
@@ -688,7 +697,7 @@ impl Retargeter {
                 if shortfall <= db {
                     continue;
                 }
-                let blocked = arm_capped[arm] || achieved[i] < 0.5 * wanted[arm][i];
+                let blocked = arm_capped[arm] || torso_hold || achieved[i] < 0.5 * wanted[arm][i];
                 if blocked {
                     infeasible[c] = shortfall;
                 }
