@@ -69,6 +69,12 @@ pub struct RetargetConfig {
     /// pose the hand check judges, instead of the measured ones. Off by default (same
     /// notes).
     pub hand_row_on_targets: bool,
+    /// When the hand check shortens an arm's step, set that arm's offsets to the held
+    /// targets minus the reference (the offset absorbs the part of the reference
+    /// motion that would bring the hands together). Off by default: the offset
+    /// then moves by the shortened share of its own step only, so with a reference
+    /// that keeps closing the hands, targets freeze (see retarget/NOTES.md).
+    pub hand_hold_in_offsets: bool,
     /// Vertical embrace axis (x, y in the torso/world frame, m): where the partner's
     /// torso is expected. Before contact, each channel presses with its pads that
     /// face this axis (pads tile each link all around, so "inward" needs a target).
@@ -95,6 +101,7 @@ impl Default for RetargetConfig {
             embrace_axis_m: [0.4, 0.0],
             approach_towards_axis: false,
             hand_row_on_targets: false,
+            hand_hold_in_offsets: false,
         }
     }
 }

@@ -677,7 +677,16 @@ impl Retargeter {
             for k in 0..COMMANDED {
                 let a = alpha[k / 6];
                 targets[k] = prev[k] + a * (targets[k] - prev[k]);
-                new_offset[k] = self.offset[k] + a * (new_offset[k] - self.offset[k]);
+                new_offset[k] = if cfg.hand_hold_in_offsets && a < 1.0 {
+                    // The offset records where the held target is relative to the
+                    // reference, so a reference that keeps bringing the hands
+                    // together is held back, not chased: otherwise target and
+                    // reference + offset part ways and every later step (also the
+                    // hand row's push apart) is the same violating one, frozen.
+                    targets[k] - input.reference_q[k]
+                } else {
+                    self.offset[k] + a * (new_offset[k] - self.offset[k])
+                };
             }
         }
 

@@ -92,6 +92,48 @@ fn embrace_q(model: &RobotModel) -> Vec<f64> {
     q
 }
 
+/// Blend of the closing reference embrace between `sim::operator::OPEN_LEFT` (0) and
+/// `TIGHT_LEFT` (1): where the scripted operator's close, along that blend, brings the
+/// hand pads to a mid-sized (0.35 m) cylinder's surface.
+const CLOSING_BLEND: f64 = 0.75;
+/// Duration of the reference motion's close (after the step) and open (after the
+/// release) (s).
+const CLOSE_S: f64 = 0.6;
+
+/// Closing reference posture: `OPEN_LEFT`–`TIGHT_LEFT` blended by `CLOSING_BLEND`
+/// (right arm mirrored), j7 as in `embrace_q`.
+fn closing_q(model: &RobotModel) -> Vec<f64> {
+    let (open, tight) = (sim::operator::OPEN_LEFT, sim::operator::TIGHT_LEFT);
+    let mut left = robots::EMBRACE_LEFT;
+    for i in 0..6 {
+        left[i] = open[i] + (tight[i] - open[i]) * CLOSING_BLEND;
+    }
+    let right = mirror_arm_q(&left);
+    let mut q = model.rest_q();
+    for i in 0..7 {
+        q[model.arm_dofs(Side::Left)[i]] = left[i];
+        q[model.arm_dofs(Side::Right)[i]] = right[i];
+    }
+    q
+}
+
+/// Reference motion of a run.
+#[derive(Clone, Copy, PartialEq)]
+enum Reference {
+    /// `embrace_q` throughout.
+    Open,
+    /// `embrace_q`, closing to `closing_q` over `CLOSE_S` from the step, opening back
+    /// over `CLOSE_S` from the release (a demonstrated embrace, recorded with a
+    /// partner of another size).
+    Closing,
+}
+
+/// Smooth 0 → 1 over [t0, t0 + duration] (cosine).
+fn ramp(t: f64, t0: f64, duration: f64) -> f64 {
+    let x = ((t - t0) / duration).clamp(0.0, 1.0);
+    0.5 - 0.5 * (std::f64::consts::PI * x).cos()
+}
+
 /// A heavy dynamic cylinder (capsule with its straight part spanning 0.3–1.5 m height)
 /// welded to a fixed anchor, axis vertical, its front face `CHEST_GAP_M` in front of
 /// the chest pads. Dynamic, so pads on the fixed torso would also get impulses.
@@ -138,19 +180,17 @@ struct Sample {
 }
 
 /// Runs the protocol; with `RETARGET_TRACE` set, prints every 6th tick.
-fn run(diameter: f64, config: &RetargetConfig) -> Vec<Sample> {
+fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> Vec<Sample> {
     let trace_env = std::env::var_os("RETARGET_TRACE").is_some();
     let model = RobotModel::builtin().expect("model");
     let q0 = embrace_q(&model);
+    let q1 = closing_q(&model);
     let mut world = RobotWorld::with_q(&model, &SimConfig::default(), &q0).expect("world");
     add_cylinder(&mut world, &model, diameter);
     let mut sensors = SensorModel::new(&model, &SensorConfig::default()).expect("sensors");
     let mut rng = ChaCha8Rng::seed_from_u64(0x5e7a_0000 + (diameter * 1000.0) as u64);
     let mut ctl = Retargeter::new(&model, config.clone()).expect("controller");
-    let mut reference_q = [0.0; 12];
-    for (k, &d) in model.commanded_dofs().iter().enumerate() {
-        reference_q[k] = q0[d];
-    }
+    let commanded = model.commanded_dofs();
     let ticks = (END_S / SAMPLE_DT).round() as usize;
     let mut out = Vec::with_capacity(ticks);
     for tick in 0..ticks {
@@ -171,12 +211,21 @@ fn run(diameter: f64, config: &RetargetConfig) -> Vec<Sample> {
         } else {
             0.0
         };
+        let close = match reference_motion {
+            Reference::Open => 0.0,
+            Reference::Closing => {
+                ramp(t, QUIET_S, CLOSE_S) * (1.0 - ramp(t, RELEASE_AT_S, CLOSE_S))
+            }
+        };
+        let reference_q: [f64; 12] = std::array::from_fn(|k| {
+            q0[commanded[k]] + (q1[commanded[k]] - q0[commanded[k]]) * close
+        });
         let input = TickInput {
             dt: SAMPLE_DT,
             reference_q,
             reference_force: [reference; 8],
             measured,
-            q,
+            q: q.clone(),
         };
         let o = ctl.tick(&input).expect("tick");
         if trace {
@@ -184,6 +233,13 @@ fn run(diameter: f64, config: &RetargetConfig) -> Vec<Sample> {
                 "  t={t:.2} channels {:?} infeasible {:?} modes {:?}",
                 o.channel_force, o.infeasible, o.mode
             );
+            // Left arm, joints 1–6: reference, target, measured, force offset.
+            let round = |v: f64| (v * 100.0).round() / 100.0;
+            let r: Vec<f64> = reference_q[..6].iter().map(|&v| round(v)).collect();
+            let tg: Vec<f64> = o.targets[..6].iter().map(|&v| round(v)).collect();
+            let qm: Vec<f64> = (0..6).map(|k| round(q[commanded[k]])).collect();
+            let of: Vec<f64> = ctl.offsets()[..6].iter().map(|&v| round(v)).collect();
+            println!("     left ref {r:?} target {tg:?} q {qm:?} offset {of:?}");
         }
         world.set_targets(&o.targets).expect("targets");
         out.push(Sample {
@@ -244,8 +300,8 @@ struct Failures {
     safety: Vec<String>,
 }
 
-fn check(diameter: f64, config: &RetargetConfig) -> Failures {
-    let trace = run(diameter, config);
+fn check(diameter: f64, config: &RetargetConfig, reference: Reference) -> Failures {
+    let trace = run(diameter, config, reference);
     let band = (0.1 * REFERENCE_RAW).max(3.0);
     println!("cylinder {diameter} m: reference {REFERENCE_RAW} raw, band ±{band}");
     let mut failures = Vec::new();
@@ -340,8 +396,8 @@ fn check(diameter: f64, config: &RetargetConfig) -> Failures {
 
 /// Every oracle: each channel settles or is honestly reported infeasible, the
 /// wrapping parts settle, and the safety/release oracles.
-fn check_all(diameter: f64, config: &RetargetConfig) {
-    let f = check(diameter, config);
+fn check_all(diameter: f64, config: &RetargetConfig, reference: Reference) {
+    let f = check(diameter, config, reference);
     assert!(
         f.tracking.is_empty() && f.safety.is_empty(),
         "cylinder {diameter} m: {:#?} {:#?}",
@@ -352,8 +408,8 @@ fn check_all(diameter: f64, config: &RetargetConfig) {
 
 /// The safety and release oracles alone (run always; the tracking oracles of the
 /// same runs are measured to fail, see the ignored tests).
-fn check_safety(diameter: f64) {
-    let f = check(diameter, &RetargetConfig::default());
+fn check_safety(diameter: f64, config: &RetargetConfig, reference: Reference) {
+    let f = check(diameter, config, reference);
     println!(
         "  tracking oracle failures (not asserted here): {:#?}",
         f.tracking
@@ -367,35 +423,35 @@ fn check_safety(diameter: f64) {
 
 #[test]
 fn cylinder_0_25_m_safety_and_release() {
-    check_safety(0.25);
+    check_safety(0.25, &RetargetConfig::default(), Reference::Open);
 }
 
 #[test]
 fn cylinder_0_35_m_safety_and_release() {
-    check_safety(0.35);
+    check_safety(0.35, &RetargetConfig::default(), Reference::Open);
 }
 
 #[test]
 fn cylinder_0_45_m_safety_and_release() {
-    check_safety(0.45);
+    check_safety(0.45, &RetargetConfig::default(), Reference::Open);
 }
 
 #[test]
 #[ignore = "measured: hands and distal forearms never touch (49-50 raw short)"]
 fn cylinder_0_25_m() {
-    check_all(0.25, &RetargetConfig::default());
+    check_all(0.25, &RetargetConfig::default(), Reference::Open);
 }
 
 #[test]
 #[ignore = "measured: hands never touch (50 raw short), distal forearms 40/30 raw short"]
 fn cylinder_0_35_m() {
-    check_all(0.35, &RetargetConfig::default());
+    check_all(0.35, &RetargetConfig::default(), Reference::Open);
 }
 
 #[test]
 #[ignore = "measured: hands 42/49 raw short, distal forearms 31/27 raw over"]
 fn cylinder_0_45_m() {
-    check_all(0.45, &RetargetConfig::default());
+    check_all(0.45, &RetargetConfig::default(), Reference::Open);
 }
 
 /// The opt-in approach options: pads head for the embrace axis before contact, the
@@ -413,17 +469,103 @@ fn wrap_options() -> RetargetConfig {
 #[test]
 #[ignore = "measured: hands 39/49 raw short, distal forearms 3.5 short / 78 raw over, none settles in 2 s"]
 fn cylinder_0_25_m_wrap_options() {
-    check_all(0.25, &wrap_options());
+    check_all(0.25, &wrap_options(), Reference::Open);
 }
 
 #[test]
 #[ignore = "measured: hands 25/13 raw short, distal forearms 8/10 raw short, none settles in 2 s"]
 fn cylinder_0_35_m_wrap_options() {
-    check_all(0.35, &wrap_options());
+    check_all(0.35, &wrap_options(), Reference::Open);
 }
 
 #[test]
 #[ignore = "measured: hands 19/24 raw short; distal forearms in band (4.8/1.8) only after 2.8/3.3 s"]
 fn cylinder_0_45_m_wrap_options() {
-    check_all(0.45, &wrap_options());
+    check_all(0.45, &wrap_options(), Reference::Open);
+}
+
+/// The closing reference with the opt-in `hand_hold_in_offsets` (the default
+/// controller freezes on it, see the module docs).
+fn hand_hold() -> RetargetConfig {
+    RetargetConfig {
+        hand_hold_in_offsets: true,
+        ..RetargetConfig::default()
+    }
+}
+
+/// `hand_hold` plus the wrap options.
+fn hand_hold_wrap() -> RetargetConfig {
+    RetargetConfig {
+        hand_hold_in_offsets: true,
+        ..wrap_options()
+    }
+}
+
+#[test]
+fn cylinder_0_25_m_closing_reference_safety_and_release() {
+    check_safety(0.25, &hand_hold(), Reference::Closing);
+}
+
+#[test]
+fn cylinder_0_35_m_closing_reference_safety_and_release() {
+    check_safety(0.35, &hand_hold(), Reference::Closing);
+}
+
+#[test]
+fn cylinder_0_45_m_closing_reference_safety_and_release() {
+    check_safety(0.45, &hand_hold(), Reference::Closing);
+}
+
+#[test]
+#[ignore = "measured: targets freeze at the hand check (hands 48 raw short, distal forearms 49.5 short); release never"]
+fn cylinder_0_25_m_closing_reference() {
+    check_all(0.25, &RetargetConfig::default(), Reference::Closing);
+}
+
+#[test]
+#[ignore = "measured: targets freeze at the hand check (hands 48 raw short, distal forearms 49.6 short); release never"]
+fn cylinder_0_35_m_closing_reference() {
+    check_all(0.35, &RetargetConfig::default(), Reference::Closing);
+}
+
+#[test]
+#[ignore = "measured: targets freeze at the hand check (hands 48 raw short, distal forearms 49.3 short); release never"]
+fn cylinder_0_45_m_closing_reference() {
+    check_all(0.45, &RetargetConfig::default(), Reference::Closing);
+}
+
+#[test]
+#[ignore = "measured: hands 48/48 raw short (reported on 47/57 % of ticks), distal forearms never touch"]
+fn cylinder_0_25_m_closing_reference_hand_hold() {
+    check_all(0.25, &hand_hold(), Reference::Closing);
+}
+
+#[test]
+#[ignore = "measured: hands 25/49 raw short, distal forearms never touch (50 short)"]
+fn cylinder_0_35_m_closing_reference_hand_hold() {
+    check_all(0.35, &hand_hold(), Reference::Closing);
+}
+
+#[test]
+#[ignore = "measured: hands 32/46 raw short, distal forearms 9/24 raw short, none settles"]
+fn cylinder_0_45_m_closing_reference_hand_hold() {
+    check_all(0.45, &hand_hold(), Reference::Closing);
+}
+
+#[test]
+#[ignore = "measured: nothing touches (49-50 raw short, reported infeasible on 100 % of ticks)"]
+fn cylinder_0_25_m_closing_reference_hand_hold_wrap() {
+    check_all(0.25, &hand_hold_wrap(), Reference::Closing);
+}
+
+#[test]
+#[ignore = "measured: hands 44/33 raw short, distal forearms 35/14 raw over"]
+fn cylinder_0_35_m_closing_reference_hand_hold_wrap() {
+    check_all(0.35, &hand_hold_wrap(), Reference::Closing);
+}
+
+#[test]
+#[ignore = "measured: hands 33/22 raw short; distal forearms 1.5 over / 5.4 short, in band after 3.1 s at best"]
+fn cylinder_0_45_m_closing_reference_hand_hold_wrap() {
+    check_all(0.45, &hand_hold_wrap(), Reference::Closing);
 }
