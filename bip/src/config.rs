@@ -125,6 +125,9 @@ pub struct BipConfig {
     /// Spectral density q of the piecewise white noise on (phase, phase velocity), per sample:
     /// Q = q·[[1/4, 1/2], [1/2, 1]].
     pub process_noise: f64,
+    /// Keep every member's phase velocity ≥ 0 (after each prediction and update): the
+    /// interaction may halt but never runs backwards. Off: intprim's unconstrained filter.
+    pub monotone_phase: bool,
     /// Added to each DoF's training reconstruction MSE to give R (DoF units²).
     pub r_floor: f64,
     /// Per-kind floors overriding `r_floor` for the DoFs of that kind.
@@ -148,6 +151,7 @@ impl Default for BipConfig {
             mifs: MifsConfig::default(),
             ols: None,
             process_noise: 1e-8,
+            monotone_phase: false,
             r_floor: 1e-4,
             kind_r_floors: Vec::new(),
             ensemble_size: None,

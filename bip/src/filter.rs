@@ -37,6 +37,7 @@ pub struct Filter {
     r_diag: Vec<f64>,
     observed: Vec<usize>,
     process_noise: f64,
+    monotone_phase: bool,
     rng: ChaCha8Rng,
     steps: usize,
     obs: Vec<f64>,
@@ -55,6 +56,7 @@ impl Filter {
         offsets: Vec<usize>,
         r_diag: Vec<f64>,
         process_noise: f64,
+        monotone_phase: bool,
         rng: ChaCha8Rng,
     ) -> Self {
         let observed = layout.indices_with_role(Role::Observed);
@@ -70,6 +72,7 @@ impl Filter {
             r_diag,
             observed,
             process_noise,
+            monotone_phase,
             rng,
             steps: 0,
             obs,
@@ -91,7 +94,8 @@ impl Filter {
     /// Processes one raw sample (length = the model's raw layout). Controlled entries are
     /// ignored; a non-finite observed entry (missing sensor, keypoint with confidence 0 —
     /// pass NaN) is skipped for this step. Before every sample but the first the ensemble is
-    /// advanced by one sample: φ ← φ + φ̇ + ε/2, φ̇ ← φ̇ + ε, ε ~ N(0, q); φ is clipped to [0, 1].
+    /// advanced by one sample: φ ← φ + φ̇ + ε/2, φ̇ ← φ̇ + ε, ε ~ N(0, q); φ is clipped to [0, 1]
+    /// (and φ̇ to ≥ 0 with `monotone_phase`).
     /// On a numerical error (e.g. an observation so large the update overflows) the ensemble
     /// keeps its predicted state and the error is returned; the filter stays usable.
     pub fn update(&mut self, raw: &[f64]) -> Result<()> {
@@ -120,6 +124,9 @@ impl Filter {
             result = ensemble_update_in(&mut self.ws, &mut self.x, &hx, &y, &r, &mut self.rng);
             for j in 0..self.x.ncols() {
                 self.x[(0, j)] = self.x[(0, j)].clamp(0.0, 1.0);
+                if self.monotone_phase {
+                    self.x[(1, j)] = self.x[(1, j)].max(0.0);
+                }
             }
         }
         // The sample counts (and the mean follows the prediction) even if the update failed.
@@ -135,7 +142,11 @@ impl Filter {
                 sd * <StandardNormal as Distribution<f64>>::sample(&StandardNormal, &mut self.rng);
             let v = self.x[(1, j)];
             self.x[(0, j)] = (self.x[(0, j)] + v + 0.5 * e).clamp(0.0, 1.0);
-            self.x[(1, j)] = v + e;
+            self.x[(1, j)] = if self.monotone_phase {
+                (v + e).max(0.0)
+            } else {
+                v + e
+            };
         }
     }
 

@@ -457,6 +457,7 @@ impl Model {
             self.offsets.clone(),
             self.report.r_diag.clone(),
             self.config.process_noise,
+            self.config.monotone_phase,
             stream(seed, STREAM_FILTER),
         )
     }

@@ -157,3 +157,54 @@ fn missing_observations_coast_at_phase_velocity() {
         "{a:?} -> {b:?}"
     );
 }
+
+/// A partner who plays the interaction backwards from φ = 0.5: the unconstrained filter
+/// follows with a negative phase velocity; with `monotone_phase` no member's velocity is
+/// ever negative, so the phase halts near the turning point (an update may still correct
+/// it back a little: the constraint is on the dynamics, not on the evidence).
+#[test]
+fn monotone_phase_never_runs_backwards() {
+    let run = |monotone: bool| {
+        let cfg = BipConfig {
+            process_noise: 1e-6,
+            monotone_phase: monotone,
+            ..BipConfig::default()
+        };
+        let model = cfg.fit(&training(1)).unwrap();
+        let mut f = model.filter();
+        let t = 100;
+        let (mut min_v, mut max_drop, mut last) = (f64::INFINITY, 0.0f64, 0.0);
+        // 0 → 0.5 → 0: forwards, then the same poses in reverse.
+        for i in (0..=50).chain((0..50).rev()) {
+            let p = i as f64 / (t - 1) as f64;
+            f.update(&[partner(p, 1.0), f64::NAN]).unwrap();
+            let v = f.ensemble().row(1).min();
+            min_v = min_v.min(v);
+            let ph = f.phase().phase;
+            max_drop = max_drop.max(last - ph);
+            last = ph;
+        }
+        (min_v, max_drop, f.phase())
+    };
+    let (v_free, drop_free, end_free) = run(false);
+    let (v_mono, drop_mono, end_mono) = run(true);
+    eprintln!(
+        "unconstrained: min member velocity {v_free:.5}, largest phase drop {drop_free:.4}, end {end_free:?}"
+    );
+    eprintln!(
+        "monotone: min member velocity {v_mono:.5}, largest phase drop {drop_mono:.4}, end {end_mono:?}"
+    );
+    assert!(
+        v_free < 0.0,
+        "the reversal should pull the free filter backwards"
+    );
+    assert!(drop_free > 0.0);
+    assert!(v_mono >= 0.0, "a member ran backwards: {v_mono}");
+    assert!(
+        end_free.phase < 0.3,
+        "the free filter should have followed back: {end_free:?}"
+    );
+    // Halted near the turning point (φ = 0.5), neither followed back nor jumped ahead.
+    assert!(end_mono.phase > 0.4 && end_mono.phase < 0.7, "{end_mono:?}");
+    assert!(end_mono.velocity >= 0.0);
+}
