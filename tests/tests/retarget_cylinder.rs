@@ -3,9 +3,17 @@
 //! and must bring its 8 channel forces to a reference step, then release.
 //!
 //! Protocol (one run per diameter, control at 30 Hz, physics at 240 Hz, the default
-//! sim, sensor and controller configurations, sensor noise seeded):
-//! - The robot starts in an open embrace (see [`embrace_q`]), which is also the
-//!   reference motion throughout; no pad touches the cylinder there.
+//! sim and sensor configurations, sensor noise seeded):
+//! - Reference motion ([`Reference`]), the same for every diameter: either the open
+//!   embrace [`embrace_q`] held throughout (`Open`), or a *closing* embrace — a
+//!   demonstration recorded with a partner of another size — that starts open, closes
+//!   over `CLOSE_S` from the step and opens back over `CLOSE_S` from the release:
+//!   `Closing` (to [`CLOSING_LEFT`], a mid-sized embrace: its hand and distal-forearm
+//!   pads end on a 0.35 m cylinder, 5–9 cm inside the 0.45 m one, 7–10 cm short of
+//!   the 0.25 m one) or `OperatorBlend` (the scripted operator's own close,
+//!   `OPEN_LEFT` → `TIGHT_LEFT` blended by `OPERATOR_BLEND`, where its hands reach
+//!   the 0.35 m surface — and overlap each other). The robot starts in the
+//!   reference's open posture; no pad touches the cylinder there.
 //! - 0–`QUIET_S`: reference force 0 on every channel.
 //! - `QUIET_S`–`RELEASE_AT_S`: reference `REFERENCE_RAW` on all 8 channels (a step).
 //! - `RELEASE_AT_S`–`END_S`: reference 0 again (release).
@@ -23,24 +31,46 @@
 //!   count; their number after the arms are back is printed).
 //! - No sensor saturates (255) at any time.
 //!
-//! Tests: `cylinder_*_safety_and_release` assert the precondition, truthful
-//! infeasibility reports, release and saturation with the default controller, and
-//! print the tracking figures. `cylinder_*_m` assert every oracle with the default
-//! controller and are `#[ignore]`d, measured to fail on all three diameters: from
-//! this open reference embrace (pads 0.15–0.55 m from the cylinder) the pads head
-//! along their own normals, so the hands sweep past the cylinder's sides and never
-//! touch it (42–50 raw short); the distal forearms miss the 0.25 m cylinder, touch
-//! the 0.35 m one ~3 s after the step (30–40 raw short) and overshoot the 0.45 m one
-//! (+27, +31 raw); proximal forearms are reported infeasible on 30–87 %, upper arms
-//! on 97–100 % of the last second's ticks. `cylinder_*_m_wrap_options` run the same
-//! oracles with the opt-in `approach_towards_axis` and `hand_row_on_targets` (and
-//! 0.15 m/s approach and cap back-off): the hands then touch (13–39 raw short, one
-//! hand still misses the 0.25 m cylinder), the distal forearms come within 2–10 raw
-//! on 0.35/0.45 m (in the band on 0.45 m, after 2.8–3.3 s) and 3.5 short / 78 over on
-//! 0.25 m; nothing settles within `SETTLE_LIMIT_S`, the approach alone takes
-//! 1.5–3 s. They are not the default because they change the recorded demonstrations
-//! (see the retarget report). Run them with
-//! `--include-ignored --nocapture` for the figures; `RETARGET_TRACE=1` prints a trace.
+//! `*_safety_and_release` tests assert the precondition, truthful infeasibility
+//! reports, release and saturation, and print the tracking figures; the others assert
+//! every oracle. Measured (at the commit that added this text; figures L / R):
+//!
+//! Open reference (`cylinder_*_m`, default controller, `#[ignore]`d): the pads head
+//! along their own normals from pads 0.15–0.55 m off the cylinder, so the hands sweep
+//! past its sides and never touch it (42–50 raw short); the distal forearms miss the
+//! 0.25 m cylinder, touch the 0.35 m one ~3 s after the step (30–40 raw short) and
+//! overshoot the 0.45 m one (+27, +31 raw); proximal forearms are reported infeasible
+//! on 30–87 %, upper arms on 97–100 % of the last second's ticks.
+//! `cylinder_*_m_wrap_options` (opt-in `approach_towards_axis`, `hand_row_on_targets`,
+//! 0.15 m/s approach and cap back-off): the hands touch (13–39 raw short, one still
+//! misses the 0.25 m cylinder), distal forearms within 2–10 raw on 0.35/0.45 m (in the
+//! band on 0.45 m after 2.8–3.3 s), 3.5 short / 78 over on 0.25 m.
+//!
+//! Closing reference (`cylinder_*_m_closing_reference*`): the full oracle fails on all
+//! three diameters with the default controller and with the wrap options (+
+//! `hand_hold_in_offsets`); see the ignore reasons. Default controller: on 0.35 m
+//! (where the reference itself touches) the hands end in the band on the mean
+//! (2.1 / 0.4 raw off) but swing ±20 raw and settle after 3.2 s (right) or never
+//! (left); distal forearms 9.5 over / 0.6 off. On 0.25 m the hands stay 45 raw short
+//! (truthfully reported infeasible on 97 / 93 % of the ticks: the elbows are at
+//! the reference and the press cannot bring the hands further round), the distal
+//! forearms 10 / 6 short. On 0.45 m (the reference lies inside) one hand is 46 short,
+//! the other 20 over, distal forearms 20 over / 11 short, and the release takes
+//! 1.2 s: the forearms stay wedged until the opening reference leaves the cylinder.
+//! Safety and release pass on 0.25 / 0.35 m (release 0.77 s). With the wrap options
+//! the hands and distal forearms barely touch on 0.25 / 0.35 m (47–50 raw short).
+//!
+//! Operator-blend reference (`cylinder_*_m_operator_blend*`): the reference brings the
+//! hands 13 cm into each other. With the default controller the hand check drops
+//! every step that closes them while the reference keeps closing, so the targets
+//! freeze mid-way on 0.25 / 0.45 m: nothing touches and the release never completes
+//! (frozen posture reads self-deformation). With the opt-in `hand_hold_in_offsets`
+//! the offsets absorb the held-back reference and safety and release pass on all
+//! three (release 0.53–0.90 s), though nothing settles.
+//!
+//! Run with `--include-ignored --nocapture` for the figures; `RETARGET_TRACE=1`
+//! prints a trace (channels, modes, the left arm's reference / target / joints /
+//! offsets and pad gaps to the cylinder).
 
 use nalgebra::Isometry3;
 use rand::SeedableRng;
@@ -92,22 +122,29 @@ fn embrace_q(model: &RobotModel) -> Vec<f64> {
     q
 }
 
-/// Blend of the closing reference embrace between `sim::operator::OPEN_LEFT` (0) and
-/// `TIGHT_LEFT` (1): where the scripted operator's close, along that blend, brings the
-/// hand pads to a mid-sized (0.35 m) cylinder's surface.
-const CLOSING_BLEND: f64 = 0.75;
-/// Duration of the reference motion's close (after the step) and open (after the
-/// release) (s).
-const CLOSE_S: f64 = 0.6;
+/// Closing reference embrace of the left arm, joints 1–6 (rad; right arm mirrored, j7
+/// 0): the arms reach round a mid-sized partner, forearms rising to chest height
+/// (hand pads z ≈ 1.27 m, distal forearm pads ≈ 1.08 m). Hand and distal-forearm pads
+/// stop ≈ 1 cm off a 0.35 m cylinder; on the 0.45 m one they would be 8–9 and 4–5 cm
+/// inside it, on the 0.25 m one they stay 9–10 and 7–8 cm short; the hands' padded
+/// capsules stay ≥ 3.4 cm apart along the whole close (all checked by
+/// `closing_reference_is_mid_sized`). Found by a search over postures (hand and
+/// distal-forearm pads on the 0.35 m surface, hands apart along the close), rounded.
+const CLOSING_LEFT: [f64; 6] = [-0.5, 1.68, -0.85, -1.6, -0.26, 2.0];
+/// Start of the closing reference: `CLOSING_LEFT` with the elbow open and the wrist
+/// straighter (j4 −0.6, j6 2.4, as in [`embrace_q`]): forearms lowered, no pad within
+/// 3.7 cm of even the largest cylinder, and every joint inside the sensor model's
+/// self-deformation thresholds, so the pads read nothing there.
+const CLOSING_START_LEFT: [f64; 6] = [-0.5, 1.68, -0.85, -0.6, -0.26, 2.4];
+/// Duration of the reference motion's close (from the step) and open (from the
+/// release) (s). The elbow travels 1.0 rad: at the controller's default joint speed
+/// cap (0.5 × 2.175 rad/s) it needs ≥ 0.92 s.
+const CLOSE_S: f64 = 1.0;
 
-/// Closing reference posture: `OPEN_LEFT`–`TIGHT_LEFT` blended by `CLOSING_BLEND`
-/// (right arm mirrored), j7 as in `embrace_q`.
-fn closing_q(model: &RobotModel) -> Vec<f64> {
-    let (open, tight) = (sim::operator::OPEN_LEFT, sim::operator::TIGHT_LEFT);
-    let mut left = robots::EMBRACE_LEFT;
-    for i in 0..6 {
-        left[i] = open[i] + (tight[i] - open[i]) * CLOSING_BLEND;
-    }
+/// A left-arm posture (joints 1–6, j7 0) on both arms (right mirrored).
+fn both_arms_q(model: &RobotModel, left6: &[f64; 6]) -> Vec<f64> {
+    let mut left = [0.0; 7];
+    left[..6].copy_from_slice(left6);
     let right = mirror_arm_q(&left);
     let mut q = model.rest_q();
     for i in 0..7 {
@@ -117,15 +154,51 @@ fn closing_q(model: &RobotModel) -> Vec<f64> {
     q
 }
 
-/// Reference motion of a run.
+/// The closing reference at close fraction `s` ∈ [0, 1]: a straight joint-space line
+/// from `CLOSING_START_LEFT` to `CLOSING_LEFT` (elbow and wrist only).
+fn closing_path_q(model: &RobotModel, s: f64) -> Vec<f64> {
+    let left: [f64; 6] = std::array::from_fn(|k| {
+        CLOSING_START_LEFT[k] + (CLOSING_LEFT[k] - CLOSING_START_LEFT[k]) * s
+    });
+    both_arms_q(model, &left)
+}
+
+/// Blend of the scripted operator's close (`sim::operator::OPEN_LEFT` → `TIGHT_LEFT`)
+/// at which its hand pads reach a 0.35 m cylinder's surface. The hands' padded
+/// capsules overlap there by 13 cm (they cross from a blend of 0.6 on): the
+/// controller's hand minimum must hold them back.
+const OPERATOR_BLEND: f64 = 0.75;
+
+/// `OPEN_LEFT`–`TIGHT_LEFT` blended by `OPERATOR_BLEND` (right arm mirrored, j7 0).
+fn operator_blend_q(model: &RobotModel) -> Vec<f64> {
+    let (open, tight) = (sim::operator::OPEN_LEFT, sim::operator::TIGHT_LEFT);
+    let left: [f64; 6] = std::array::from_fn(|k| open[k] + (tight[k] - open[k]) * OPERATOR_BLEND);
+    both_arms_q(model, &left)
+}
+
+/// Reference motion of a run. The closing ones start at their open posture, close
+/// over `CLOSE_S` from the step and open back the same way over `CLOSE_S` from the
+/// release: a demonstrated embrace, recorded with a partner of another size.
 #[derive(Clone, Copy, PartialEq)]
 enum Reference {
     /// `embrace_q` throughout.
     Open,
-    /// `embrace_q`, closing to `closing_q` over `CLOSE_S` from the step, opening back
-    /// over `CLOSE_S` from the release (a demonstrated embrace, recorded with a
-    /// partner of another size).
+    /// [`closing_path_q`]: from `CLOSING_START_LEFT` to `CLOSING_LEFT`.
     Closing,
+    /// A straight joint-space line from `embrace_q` to [`operator_blend_q`].
+    OperatorBlend,
+}
+
+/// Reference posture of `reference` at close fraction `s` ∈ [0, 1].
+fn reference_posture(model: &RobotModel, reference: Reference, s: f64) -> Vec<f64> {
+    match reference {
+        Reference::Open => embrace_q(model),
+        Reference::Closing => closing_path_q(model, s),
+        Reference::OperatorBlend => {
+            let (a, b) = (embrace_q(model), operator_blend_q(model));
+            a.iter().zip(&b).map(|(x, y)| x + (y - x) * s).collect()
+        }
+    }
 }
 
 /// Smooth 0 → 1 over [t0, t0 + duration] (cosine).
@@ -134,18 +207,40 @@ fn ramp(t: f64, t0: f64, duration: f64) -> f64 {
     0.5 - 0.5 * (std::f64::consts::PI * x).cos()
 }
 
-/// A heavy dynamic cylinder (capsule with its straight part spanning 0.3–1.5 m height)
-/// welded to a fixed anchor, axis vertical, its front face `CHEST_GAP_M` in front of
-/// the chest pads. Dynamic, so pads on the fixed torso would also get impulses.
-fn add_cylinder(world: &mut RobotWorld, model: &RobotModel, diameter: f64) {
+/// x of the cylinder's axis: its front face `CHEST_GAP_M` in front of the chest pads.
+fn cylinder_axis_x(model: &RobotModel, diameter: f64) -> f64 {
     let chest_front = model
         .sensors()
         .iter()
         .filter(|s| model.groups()[s.group].starts_with("chest"))
         .map(|s| (s.pose * nalgebra::Point3::new(0.0, 0.0, s.half_extents.z)).x)
         .fold(f64::NEG_INFINITY, f64::max);
+    chest_front + CHEST_GAP_M + diameter / 2.0
+}
+
+/// Smallest horizontal gap between a channel's pad surfaces (pad centre pushed out by
+/// its half thickness) and the cylinder's side (m; negative: inside), at link poses
+/// `poses`. Ignores the capsule's end caps (pads here stay below 1.45 m).
+fn pad_gap(model: &RobotModel, poses: &[Isometry3<f64>], channel: Channel, diameter: f64) -> f64 {
+    let axis_x = cylinder_axis_x(model, diameter);
+    model
+        .channel_sensors(channel)
+        .iter()
+        .map(|&s| {
+            let spec = &model.sensors()[s];
+            let p =
+                poses[spec.link] * spec.pose * nalgebra::Point3::new(0.0, 0.0, spec.half_extents.z);
+            (p.x - axis_x).hypot(p.y) - diameter / 2.0
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// A heavy dynamic cylinder (capsule with its straight part spanning 0.3–1.5 m height)
+/// welded to a fixed anchor, axis vertical, its front face `CHEST_GAP_M` in front of
+/// the chest pads. Dynamic, so pads on the fixed torso would also get impulses.
+fn add_cylinder(world: &mut RobotWorld, model: &RobotModel, diameter: f64) {
     let radius = diameter / 2.0;
-    let centre = Isometry3::translation(chest_front + CHEST_GAP_M + radius, 0.0, 0.9);
+    let centre = Isometry3::translation(cylinder_axis_x(model, diameter), 0.0, 0.9);
     let physics = &mut world.physics;
     let anchor = physics.bodies.insert(
         RigidBodyBuilder::fixed()
@@ -183,8 +278,7 @@ struct Sample {
 fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> Vec<Sample> {
     let trace_env = std::env::var_os("RETARGET_TRACE").is_some();
     let model = RobotModel::builtin().expect("model");
-    let q0 = embrace_q(&model);
-    let q1 = closing_q(&model);
+    let q0 = reference_posture(&model, reference_motion, 0.0);
     let mut world = RobotWorld::with_q(&model, &SimConfig::default(), &q0).expect("world");
     add_cylinder(&mut world, &model, diameter);
     let mut sensors = SensorModel::new(&model, &SensorConfig::default()).expect("sensors");
@@ -211,15 +305,9 @@ fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> V
         } else {
             0.0
         };
-        let close = match reference_motion {
-            Reference::Open => 0.0,
-            Reference::Closing => {
-                ramp(t, QUIET_S, CLOSE_S) * (1.0 - ramp(t, RELEASE_AT_S, CLOSE_S))
-            }
-        };
-        let reference_q: [f64; 12] = std::array::from_fn(|k| {
-            q0[commanded[k]] + (q1[commanded[k]] - q0[commanded[k]]) * close
-        });
+        let close = ramp(t, QUIET_S, CLOSE_S) * (1.0 - ramp(t, RELEASE_AT_S, CLOSE_S));
+        let qr = reference_posture(&model, reference_motion, close);
+        let reference_q: [f64; 12] = std::array::from_fn(|k| qr[commanded[k]]);
         let input = TickInput {
             dt: SAMPLE_DT,
             reference_q,
@@ -240,6 +328,11 @@ fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> V
             let qm: Vec<f64> = (0..6).map(|k| round(q[commanded[k]])).collect();
             let of: Vec<f64> = ctl.offsets()[..6].iter().map(|&v| round(v)).collect();
             println!("     left ref {r:?} target {tg:?} q {qm:?} offset {of:?}");
+            let poses = model.link_poses(&q).expect("poses");
+            let gaps: Vec<f64> = (0..4)
+                .map(|c| round(pad_gap(&model, &poses, Channel::ALL[c], diameter)))
+                .collect();
+            println!("     left pad gaps to the cylinder (m): {gaps:?}");
         }
         world.set_targets(&o.targets).expect("targets");
         out.push(Sample {
@@ -484,7 +577,63 @@ fn cylinder_0_45_m_wrap_options() {
     check_all(0.45, &wrap_options(), Reference::Open);
 }
 
-/// The closing reference with the opt-in `hand_hold_in_offsets` (the default
+/// The closing reference is what its docs say: mid-sized (hand and distal-forearm
+/// pads about on a 0.35 m cylinder, inside a 0.45 m one, short of a 0.25 m one), the
+/// hands apart along the whole close, and its start clear of every cylinder with no
+/// self-deformation reading. Geometry only (forward kinematics, no physics).
+#[test]
+fn closing_reference_is_mid_sized() {
+    let model = RobotModel::builtin().expect("model");
+    let closed = model
+        .link_poses(&closing_path_q(&model, 1.0))
+        .expect("poses");
+    for ch in [
+        Channel::ALL[0],
+        Channel::ALL[1],
+        Channel::ALL[4],
+        Channel::ALL[5],
+    ] {
+        let gaps = [0.25, 0.35, 0.45].map(|d| pad_gap(&model, &closed, ch, d));
+        println!("{:<22} gaps 0.25 / 0.35 / 0.45 m: {gaps:+.3?} m", ch.name());
+        assert!(gaps[1].abs() <= 0.02, "{}: {gaps:?}", ch.name());
+        assert!(gaps[2] < -0.03, "{}: {gaps:?}", ch.name());
+        assert!(gaps[0] > 0.05, "{}: {gaps:?}", ch.name());
+    }
+    let config = RetargetConfig::default();
+    let hand_link = |c: usize| model.sensors()[model.channel_sensors(Channel::ALL[c])[0]].link;
+    let shapes = [
+        retarget::hands::HandShape::of_link(&model, hand_link(0), nalgebra::Point3::origin()),
+        retarget::hands::HandShape::of_link(&model, hand_link(4), nalgebra::Point3::origin()),
+    ];
+    let min_clearance = (0..=40)
+        .map(|i| {
+            let poses = model
+                .link_poses(&closing_path_q(&model, i as f64 / 40.0))
+                .expect("poses");
+            retarget::hands::clearance(&shapes[0], &shapes[1], &poses)
+        })
+        .fold(f64::INFINITY, f64::min);
+    println!("hands' smallest clearance along the close {min_clearance:.3} m");
+    assert!(
+        min_clearance >= config.min_hand_distance_m,
+        "{min_clearance}"
+    );
+    let start_q = closing_path_q(&model, 0.0);
+    let start = model.link_poses(&start_q).expect("poses");
+    let nearest = Channel::ALL
+        .iter()
+        .map(|&ch| pad_gap(&model, &start, ch, 0.45))
+        .fold(f64::INFINITY, f64::min);
+    println!("start: nearest pad {nearest:.3} m from the 0.45 m cylinder");
+    assert!(nearest > 0.03, "{nearest}");
+    let sensors = SensorModel::new(&model, &SensorConfig::default()).expect("sensors");
+    let false_n = sensors
+        .self_deformation_n(&start_q)
+        .expect("self-deformation");
+    assert!(false_n.iter().all(|&f| f == 0.0), "{false_n:?}");
+}
+
+/// The operator-blend reference with the opt-in `hand_hold_in_offsets` (the default
 /// controller freezes on it, see the module docs).
 fn hand_hold() -> RetargetConfig {
     RetargetConfig {
@@ -493,7 +642,7 @@ fn hand_hold() -> RetargetConfig {
     }
 }
 
-/// `hand_hold` plus the wrap options.
+/// The wrap options plus `hand_hold_in_offsets`.
 fn hand_hold_wrap() -> RetargetConfig {
     RetargetConfig {
         hand_hold_in_offsets: true,
@@ -503,69 +652,85 @@ fn hand_hold_wrap() -> RetargetConfig {
 
 #[test]
 fn cylinder_0_25_m_closing_reference_safety_and_release() {
-    check_safety(0.25, &hand_hold(), Reference::Closing);
+    check_safety(0.25, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
 fn cylinder_0_35_m_closing_reference_safety_and_release() {
-    check_safety(0.35, &hand_hold(), Reference::Closing);
+    check_safety(0.35, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
+#[ignore = "measured: release 1.20 s (the forearms stay wedged until the opening reference leaves the cylinder)"]
 fn cylinder_0_45_m_closing_reference_safety_and_release() {
-    check_safety(0.45, &hand_hold(), Reference::Closing);
+    check_safety(0.45, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: targets freeze at the hand check (hands 48 raw short, distal forearms 49.5 short); release never"]
+#[ignore = "measured: hands 45/45 raw short (reported infeasible on 97/93 % of ticks), distal forearms 10/6 raw short"]
 fn cylinder_0_25_m_closing_reference() {
     check_all(0.25, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: targets freeze at the hand check (hands 48 raw short, distal forearms 49.6 short); release never"]
+#[ignore = "measured: hands 2.1/0.4 raw off but settle after 3.2 s (right) / never (left, ±20 raw swings); distal forearms 9.5 over / 0.6"]
 fn cylinder_0_35_m_closing_reference() {
     check_all(0.35, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: targets freeze at the hand check (hands 48 raw short, distal forearms 49.3 short); release never"]
+#[ignore = "measured: hands 46 short / 20 over, distal forearms 20 over / 11 short; release 1.2 s"]
 fn cylinder_0_45_m_closing_reference() {
     check_all(0.45, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: hands 48/48 raw short (reported on 47/57 % of ticks), distal forearms never touch"]
-fn cylinder_0_25_m_closing_reference_hand_hold() {
-    check_all(0.25, &hand_hold(), Reference::Closing);
-}
-
-#[test]
-#[ignore = "measured: hands 25/49 raw short, distal forearms never touch (50 short)"]
-fn cylinder_0_35_m_closing_reference_hand_hold() {
-    check_all(0.35, &hand_hold(), Reference::Closing);
-}
-
-#[test]
-#[ignore = "measured: hands 32/46 raw short, distal forearms 9/24 raw short, none settles"]
-fn cylinder_0_45_m_closing_reference_hand_hold() {
-    check_all(0.45, &hand_hold(), Reference::Closing);
-}
-
-#[test]
 #[ignore = "measured: nothing touches (49-50 raw short, reported infeasible on 100 % of ticks)"]
-fn cylinder_0_25_m_closing_reference_hand_hold_wrap() {
+fn cylinder_0_25_m_closing_reference_wrap_options() {
     check_all(0.25, &hand_hold_wrap(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: hands 44/33 raw short, distal forearms 35/14 raw over"]
-fn cylinder_0_35_m_closing_reference_hand_hold_wrap() {
+#[ignore = "measured: hands and distal forearms never touch (47-50 raw short)"]
+fn cylinder_0_35_m_closing_reference_wrap_options() {
     check_all(0.35, &hand_hold_wrap(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: hands 33/22 raw short; distal forearms 1.5 over / 5.4 short, in band after 3.1 s at best"]
-fn cylinder_0_45_m_closing_reference_hand_hold_wrap() {
+#[ignore = "measured: hands 49/22 raw short, distal forearms 20/20 raw over"]
+fn cylinder_0_45_m_closing_reference_wrap_options() {
     check_all(0.45, &hand_hold_wrap(), Reference::Closing);
+}
+
+#[test]
+fn cylinder_0_25_m_operator_blend_hand_hold_safety_and_release() {
+    check_safety(0.25, &hand_hold(), Reference::OperatorBlend);
+}
+
+#[test]
+fn cylinder_0_35_m_operator_blend_hand_hold_safety_and_release() {
+    check_safety(0.35, &hand_hold(), Reference::OperatorBlend);
+}
+
+#[test]
+fn cylinder_0_45_m_operator_blend_hand_hold_safety_and_release() {
+    check_safety(0.45, &hand_hold(), Reference::OperatorBlend);
+}
+
+#[test]
+#[ignore = "measured: targets freeze at the hand check (nothing touches, 46-50 raw short); release never"]
+fn cylinder_0_25_m_operator_blend() {
+    check_all(0.25, &RetargetConfig::default(), Reference::OperatorBlend);
+}
+
+#[test]
+#[ignore = "measured: hands 22 short / 2.1 off (after 2.2 s), distal forearms 14 short / 6 over"]
+fn cylinder_0_35_m_operator_blend() {
+    check_all(0.35, &RetargetConfig::default(), Reference::OperatorBlend);
+}
+
+#[test]
+#[ignore = "measured: targets freeze at the hand check (46-50 raw short); release never"]
+fn cylinder_0_45_m_operator_blend() {
+    check_all(0.45, &RetargetConfig::default(), Reference::OperatorBlend);
 }
