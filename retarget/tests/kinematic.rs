@@ -447,3 +447,81 @@ fn invalid_config_is_rejected_by_new() {
         other => panic!("expected a config error, got {other:?}"),
     }
 }
+
+/// Both arms at a left-arm posture (right mirrored, the rest of the model at rest).
+fn both_arms(model: &RobotModel, left: [f64; 7]) -> Vec<f64> {
+    let right = robots::mirror_arm_q(&left);
+    let mut q = model.rest_q();
+    for i in 0..7 {
+        q[model.arm_dofs(Side::Left)[i]] = left[i];
+        q[model.arm_dofs(Side::Right)[i]] = right[i];
+    }
+    q
+}
+
+#[test]
+fn hand_hold_in_offsets_holds_back_a_reference_that_joins_the_hands() {
+    // The reference closes from an open embrace (hands 15 cm apart) to
+    // `EMBRACE_LEFT`, where the hands' capsules overlap: the hand check must hold the
+    // arms back. With `hand_hold_in_offsets` the offsets record the held-back part,
+    // so targets stay reference + offset; and on release (no force, reference back
+    // open) the arms return to the reference.
+    let model = model();
+    let cfg = RetargetConfig {
+        hand_hold_in_offsets: true,
+        ..RetargetConfig::default()
+    };
+    let mut ctl = Retargeter::new(&model, cfg.clone()).expect("ctl");
+    let mut open = robots::EMBRACE_LEFT;
+    open[3] += 0.3;
+    open[0] += 0.1;
+    let q_open = both_arms(&model, open);
+    let r_open = commanded_of(&model, &q_open);
+    let r_closed = commanded_of(&model, &both_arms(&model, robots::EMBRACE_LEFT));
+    let hand = |c: usize| {
+        let s = model.channel_sensors(robots::Channel::ALL[c])[0];
+        let spec = &model.sensors()[s];
+        retarget::hands::HandShape::of_link(&model, spec.link, spec.pose.translation.vector.into())
+    };
+    let (hl, hr) = (hand(0), hand(4));
+    let clearance =
+        |q: &[f64]| retarget::hands::clearance(&hl, &hr, &model.link_poses(q).expect("poses"));
+    let closed_clearance = clearance(&both_arms(&model, robots::EMBRACE_LEFT));
+    assert!(
+        closed_clearance < 0.0,
+        "reference joins the hands: {closed_clearance}"
+    );
+    let mut inp = input(&model, &q_open);
+    inp.reference_force = [50.0; 8];
+    let mut min_clearance = f64::INFINITY;
+    for tick in 0..60 {
+        let s = (tick as f64 / 30.0).min(1.0);
+        for k in 0..12 {
+            inp.reference_q[k] = r_open[k] + (r_closed[k] - r_open[k]) * s;
+        }
+        let out = ctl.tick(&inp).expect("tick");
+        inp.q = with_commanded(&model, &inp.q, &out.targets);
+        min_clearance = min_clearance.min(clearance(&inp.q));
+    }
+    println!("smallest hand clearance while closing {min_clearance:.3} m");
+    assert!(min_clearance >= cfg.min_hand_distance_m - 1e-9);
+    let held = ctl.offsets();
+    let out = ctl.tick(&inp).expect("tick");
+    for k in 0..12 {
+        // Held back: the targets are the reference plus the recorded offset.
+        assert_relative_eq!(
+            out.targets[k],
+            inp.reference_q[k] + ctl.offsets()[k],
+            epsilon = 1e-9
+        );
+    }
+    assert!(held.iter().any(|o| o.abs() > 0.05), "offsets {held:?}");
+    // Release: no force, reference back open.
+    inp.reference_force = [0.0; 8];
+    inp.reference_q = r_open;
+    let out = run_kinematic(&model, &mut ctl, &mut inp, 90);
+    assert_eq!(out.mode, [Mode::FollowMotion; 2]);
+    for (t, r) in out.targets.iter().zip(r_open) {
+        assert_relative_eq!(*t, r, epsilon = 1e-9);
+    }
+}
