@@ -165,6 +165,18 @@ impl CriteriaConfig {
     }
 }
 
+/// Process noise q of the online filter (phase velocity random walk, per sample; the
+/// fitted model is the same as Table I's, whose filter uses bip's 1e-8). With 1e-8 the
+/// ensemble's phase velocity hardly adapts in closed loop: the phase runs on its prior
+/// while nobody moves. Selected with `hugbench --seed 2021 online` (`[online.bip]
+/// process_noise`) on a paper-preset dataset generated with seed 2021, not the
+/// reported 2020: success 11/66 at 1e-8, 17/66 at 1e-7 (doing nothing 0/6 → 6/6),
+/// 16/66 at 3e-7 and 1e-6, 11/66 at 1e-5 — a plateau within the binomial noise; r_floor
+/// 1e3 instead of 1e4 gave 17–18/66 but is worse offline. Offline the same change costs
+/// joint accuracy (Group + OLS 0.134 → 0.150 rad on that dataset; 0.167 at 1e-6), so
+/// Table I keeps 1e-8.
+pub const ONLINE_PROCESS_NOISE: f64 = 1e-7;
+
 /// Everything `online` needs besides the dataset, the partners and the master seed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -176,7 +188,8 @@ pub struct OnlineConfig {
     pub lookahead: f64,
     /// Base BIP configuration; the variant sets features / groups / OLS on top.
     /// Default: the offline protocol's (`crate::offline::hug_bip_config`, measurement-
-    /// noise floor `HUG_R_FLOOR`), so that Table I and the online test judge one model.
+    /// noise floor `HUG_R_FLOOR`), so that Table I and the online test fit one model,
+    /// whose filter runs online with [`ONLINE_PROCESS_NOISE`].
     pub bip: bip::BipConfig,
     /// Standard long hugs per partner (paper: 6).
     pub long_hugs: usize,
@@ -216,7 +229,10 @@ impl Default for OnlineConfig {
         OnlineConfig {
             variant: "group_ols".into(),
             lookahead: 0.05,
-            bip: crate::offline::hug_bip_config(),
+            bip: bip::BipConfig {
+                process_noise: ONLINE_PROCESS_NOISE,
+                ..crate::offline::hug_bip_config()
+            },
             long_hugs: 6,
             short_hugs: 6,
             edge_trials: 2,

@@ -20,7 +20,7 @@ pub mod run;
 mod summary;
 pub mod train;
 
-pub use config::{CriteriaConfig, OnlineConfig, parse_variant};
+pub use config::{CriteriaConfig, ONLINE_PROCESS_NOISE, OnlineConfig, parse_variant};
 pub use controller::{BipController, LoopMap, Tick};
 pub use criteria::{Criterion, Geometry, Signals, Verdict, judge};
 pub use faults::{FaultMask, FaultOutcome, FaultReport, Faults, faults_markdown};
