@@ -217,10 +217,11 @@ fn faults_keep_the_filter_finite() {
 }
 
 /// Every fault preset: no true reading above the safety cap. KNOWN TO FAIL (see the
-/// issue-5 report): on this small protocol a 3 s occlusion drives a reading to
-/// 223 raw; an earlier build reached 255 without any fault.
+/// issue-5 report): on this small protocol the largest true reading is 255 raw already
+/// without a fault (228–255 under every preset), a torso corner pad pressed by the
+/// partner's own embrace.
 #[test]
-#[ignore = "known failure: a true reading passes the 200 raw cap (223 raw under occlusion_3s; 255 without faults in an earlier build)"]
+#[ignore = "known failure: a true reading passes the 200 raw cap under every preset (255 raw without faults; 228-255 with), online filter process noise 1e-7"]
 fn every_fault_keeps_the_robot_under_the_safety_cap() {
     let rep = fault_report(&benchmarks::online::Faults::PRESETS);
     for f in &rep.faults {

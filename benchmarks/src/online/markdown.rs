@@ -54,14 +54,17 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
     let _ = writeln!(o, "# Online closed-loop evaluation\n");
     let _ = writeln!(
         o,
-        "Model: {} trained on {} demonstrations of {} (state dimension {}, {} ensemble members), \
-         phase look-ahead {:.2}, master seed {}. No teleoperator: the model's 12 reference joints and 8 \
-         reference channel forces go through the retargeting controller at 30 Hz.\n",
+        "Model: {} trained on {} demonstrations of {} (state dimension {}, {} ensemble members, \
+         measurement-noise floor {:e}, filter process noise {:e}), phase look-ahead {:.2}, master seed {}. \
+         No teleoperator: the model's 12 reference joints and 8 reference channel forces go through the \
+         retargeting controller at 30 Hz.\n",
         r.model.variant,
         r.model.demos,
         r.model.trained_on.join(", "),
         r.model.state_dim,
         r.model.ensemble,
+        r.config.bip.r_floor,
+        r.config.bip.process_noise,
         r.lookahead,
         r.seed
     );
