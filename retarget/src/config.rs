@@ -71,9 +71,12 @@ pub struct RetargetConfig {
     pub hand_row_on_targets: bool,
     /// When the hand check shortens an arm's step, set that arm's offsets to the held
     /// targets minus the reference (the offset absorbs the part of the reference
-    /// motion that would bring the hands together). Off by default: the offset
-    /// then moves by the shortened share of its own step only, so with a reference
-    /// that keeps closing the hands, targets freeze (see retarget/NOTES.md).
+    /// motion that would bring the hands together). On by default. Off (the earlier
+    /// behaviour): the offset moves by the shortened share of its own step only, so
+    /// with a reference that keeps closing the hands the targets freeze and a later
+    /// release never completes (see retarget/NOTES.md; measured with the scripted
+    /// operator on a seed-2021 paper dataset: 28/66 online successes off, 32/66 on,
+    /// both-arm-contact failures 11 → 2).
     pub hand_hold_in_offsets: bool,
     /// Vertical embrace axis (x, y in the torso/world frame, m): where the partner's
     /// torso is expected. Before contact, each channel presses with its pads that
@@ -101,7 +104,7 @@ impl Default for RetargetConfig {
             embrace_axis_m: [0.4, 0.0],
             approach_towards_axis: false,
             hand_row_on_targets: false,
-            hand_hold_in_offsets: false,
+            hand_hold_in_offsets: true,
         }
     }
 }

@@ -459,39 +459,40 @@ fn both_arms(model: &RobotModel, left: [f64; 7]) -> Vec<f64> {
     q
 }
 
-#[test]
-fn hand_hold_in_offsets_holds_back_a_reference_that_joins_the_hands() {
-    // The reference closes from an open embrace (hands 15 cm apart) to
-    // `EMBRACE_LEFT`, where the hands' capsules overlap: the hand check must hold the
-    // arms back. With `hand_hold_in_offsets` the offsets record the held-back part,
-    // so targets stay reference + offset; and on release (no force, reference back
-    // open) the arms return to the reference.
-    let model = model();
+/// The reference closes from an open embrace (hands 15 cm apart) to `EMBRACE_LEFT`,
+/// where the hands' capsules overlap, with 50 raw requested on every channel and no
+/// contact: the hand check must hold the arms back. Runs 60 ticks (the close takes
+/// 30) with `hand_hold_in_offsets` set to `hold`; returns the controller, the last
+/// input, the open reference and the smallest hand clearance seen.
+fn close_onto_joined_hands(
+    model: &RobotModel,
+    hold: bool,
+) -> (Retargeter, TickInput, [f64; 12], f64) {
     let cfg = RetargetConfig {
-        hand_hold_in_offsets: true,
+        hand_hold_in_offsets: hold,
         ..RetargetConfig::default()
     };
-    let mut ctl = Retargeter::new(&model, cfg.clone()).expect("ctl");
+    let mut ctl = Retargeter::new(model, cfg).expect("ctl");
     let mut open = robots::EMBRACE_LEFT;
     open[3] += 0.3;
     open[0] += 0.1;
-    let q_open = both_arms(&model, open);
-    let r_open = commanded_of(&model, &q_open);
-    let r_closed = commanded_of(&model, &both_arms(&model, robots::EMBRACE_LEFT));
+    let q_open = both_arms(model, open);
+    let r_open = commanded_of(model, &q_open);
+    let r_closed = commanded_of(model, &both_arms(model, robots::EMBRACE_LEFT));
     let hand = |c: usize| {
         let s = model.channel_sensors(robots::Channel::ALL[c])[0];
         let spec = &model.sensors()[s];
-        retarget::hands::HandShape::of_link(&model, spec.link, spec.pose.translation.vector.into())
+        retarget::hands::HandShape::of_link(model, spec.link, spec.pose.translation.vector.into())
     };
     let (hl, hr) = (hand(0), hand(4));
     let clearance =
         |q: &[f64]| retarget::hands::clearance(&hl, &hr, &model.link_poses(q).expect("poses"));
-    let closed_clearance = clearance(&both_arms(&model, robots::EMBRACE_LEFT));
+    let closed_clearance = clearance(&both_arms(model, robots::EMBRACE_LEFT));
     assert!(
         closed_clearance < 0.0,
         "reference joins the hands: {closed_clearance}"
     );
-    let mut inp = input(&model, &q_open);
+    let mut inp = input(model, &q_open);
     inp.reference_force = [50.0; 8];
     let mut min_clearance = f64::INFINITY;
     for tick in 0..60 {
@@ -500,11 +501,22 @@ fn hand_hold_in_offsets_holds_back_a_reference_that_joins_the_hands() {
             inp.reference_q[k] = r_open[k] + (r_closed[k] - r_open[k]) * s;
         }
         let out = ctl.tick(&inp).expect("tick");
-        inp.q = with_commanded(&model, &inp.q, &out.targets);
+        inp.q = with_commanded(model, &inp.q, &out.targets);
         min_clearance = min_clearance.min(clearance(&inp.q));
     }
+    (ctl, inp, r_open, min_clearance)
+}
+
+#[test]
+fn hand_hold_in_offsets_holds_back_a_reference_that_joins_the_hands() {
+    // With `hand_hold_in_offsets` (the default) the offsets record the held-back
+    // part, so targets stay reference + offset; and on release (no force, reference
+    // back open) the arms return to the reference.
+    let model = model();
+    assert!(RetargetConfig::default().hand_hold_in_offsets);
+    let (mut ctl, mut inp, r_open, min_clearance) = close_onto_joined_hands(&model, true);
     println!("smallest hand clearance while closing {min_clearance:.3} m");
-    assert!(min_clearance >= cfg.min_hand_distance_m - 1e-9);
+    assert!(min_clearance >= RetargetConfig::default().min_hand_distance_m - 1e-9);
     let held = ctl.offsets();
     let out = ctl.tick(&inp).expect("tick");
     for k in 0..12 {
@@ -524,4 +536,27 @@ fn hand_hold_in_offsets_holds_back_a_reference_that_joins_the_hands() {
     for (t, r) in out.targets.iter().zip(r_open) {
         assert_relative_eq!(*t, r, epsilon = 1e-9);
     }
+}
+
+#[test]
+fn without_hand_hold_the_targets_freeze_at_the_hand_check() {
+    // The earlier behaviour (`hand_hold_in_offsets: false`): the hands are kept
+    // apart as well, but the offsets do not record the held-back reference, so the
+    // targets part from reference + offset and stop moving: every later step is the
+    // same violating one (the freeze retarget/NOTES.md describes).
+    let model = model();
+    let (mut ctl, inp, _, min_clearance) = close_onto_joined_hands(&model, false);
+    println!("smallest hand clearance while closing {min_clearance:.3} m");
+    assert!(min_clearance >= RetargetConfig::default().min_hand_distance_m - 1e-9);
+    let a = ctl.tick(&inp).expect("tick");
+    let b = ctl.tick(&inp).expect("tick");
+    let gap = (0..12)
+        .map(|k| (a.targets[k] - (inp.reference_q[k] + ctl.offsets()[k])).abs())
+        .fold(0.0, f64::max);
+    let moved = (0..12)
+        .map(|k| (b.targets[k] - a.targets[k]).abs())
+        .fold(0.0, f64::max);
+    println!("target vs reference + offset: {gap:.3} rad; target change per tick {moved:.2e} rad");
+    assert!(gap > 0.05, "{gap}");
+    assert_eq!(moved, 0.0, "targets still move");
 }

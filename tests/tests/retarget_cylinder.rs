@@ -33,7 +33,9 @@
 //!
 //! `*_safety_and_release` tests assert the precondition, truthful infeasibility
 //! reports, release and saturation, and print the tracking figures; the others assert
-//! every oracle. Measured (at the commit that added this text; figures L / R):
+//! every oracle. The default controller has `hand_hold_in_offsets` on (see
+//! retarget/NOTES.md); `without_hand_hold` is the earlier default. Measured (at the
+//! commit that added this text; figures L / R):
 //!
 //! Open reference (`cylinder_*_m`, default controller, `#[ignore]`d): the pads head
 //! along their own normals from pads 0.15–0.55 m off the cylinder, so the hands sweep
@@ -44,29 +46,33 @@
 //! `cylinder_*_m_wrap_options` (opt-in `approach_towards_axis`, `hand_row_on_targets`,
 //! 0.15 m/s approach and cap back-off): the hands touch (13–39 raw short, one still
 //! misses the 0.25 m cylinder), distal forearms within 2–10 raw on 0.35/0.45 m (in the
-//! band on 0.45 m after 2.8–3.3 s), 3.5 short / 78 over on 0.25 m.
+//! band on 0.45 m after 2.8–3.3 s), 3.5 short / 78 over on 0.25 m. The hand check
+//! does not act on this reference: the figures are the same with
+//! `hand_hold_in_offsets` off.
 //!
 //! Closing reference (`cylinder_*_m_closing_reference*`): the full oracle fails on all
-//! three diameters with the default controller and with the wrap options (+
-//! `hand_hold_in_offsets`); see the ignore reasons. Default controller: on 0.35 m
-//! (where the reference itself touches) the hands end in the band on the mean
-//! (2.1 / 0.4 raw off) but swing ±20 raw and settle after 3.2 s (right) or never
-//! (left); distal forearms 9.5 over / 0.6 off. On 0.25 m the hands stay 45 raw short
-//! (truthfully reported infeasible on 97 / 93 % of the ticks: the elbows are at
-//! the reference and the press cannot bring the hands further round), the distal
-//! forearms 10 / 6 short. On 0.45 m (the reference lies inside) one hand is 46 short,
-//! the other 20 over, distal forearms 20 over / 11 short, and the release takes
-//! 1.2 s: the forearms stay wedged until the opening reference leaves the cylinder.
-//! Safety and release pass on 0.25 / 0.35 m (release 0.77 s). With the wrap options
-//! the hands and distal forearms barely touch on 0.25 / 0.35 m (47–50 raw short).
+//! three diameters with the default controller and with the wrap options; see the
+//! ignore reasons. Default controller: while the reference closes, the presses bring
+//! the hands to the minimum distance, the hand check holds the arms back and the
+//! offsets keep the held-back part of the close (the left elbow up to 0.5 rad open
+//! on 0.35 m, 1.1 rad on 0.45 m), so the hands stay short on every size: 45 / 45 raw
+//! on 0.25 m (reported infeasible), 47 / 34 on 0.35 m (where the reference itself
+//! touches; 2.1 / 0.4 raw off with `hand_hold_in_offsets` off), 13 / 32 on 0.45 m.
+//! Distal forearms: 9 / 49 raw short on 0.25 m, 5.1 / 1.4 over on 0.35 m (none
+//! settles), 12 short / 0.7 on 0.45 m (the right one in the band only after 2.27 s).
+//! Safety and release pass on 0.25 / 0.35 m (release 0.77 s); on 0.45 m the release
+//! takes 1.43 s (`#[ignore]`d). With the wrap options the hands and distal forearms
+//! barely touch on 0.25 / 0.35 m (47–50 raw short).
 //!
 //! Operator-blend reference (`cylinder_*_m_operator_blend*`): the reference brings the
-//! hands 13 cm into each other. With the default controller the hand check drops
-//! every step that closes them while the reference keeps closing, so the targets
-//! freeze mid-way on 0.25 / 0.45 m: nothing touches and the release never completes
-//! (frozen posture reads self-deformation). With the opt-in `hand_hold_in_offsets`
-//! the offsets absorb the held-back reference and safety and release pass on all
-//! three (release 0.53–0.90 s), though nothing settles.
+//! hands 13 cm into each other. The default controller holds the arms back (the
+//! offsets absorb the held-back reference): safety and release pass on all three
+//! (release 0.90 / 0.87 / 0.53 s), but nothing settles and the hands never reach the
+//! cylinder (47–50 raw short). `cylinder_0_25_m_operator_blend_without_hand_hold`
+//! keeps the earlier behaviour on record: the hand check drops every step that
+//! closes the hands while the reference keeps closing, so the targets freeze
+//! mid-way, nothing touches and the release never completes (the frozen posture
+//! reads self-deformation, up to 6 raw).
 //!
 //! Run with `--include-ignored --nocapture` for the figures; `RETARGET_TRACE=1`
 //! prints a trace (channels, modes, the left arm's reference / target / joints /
@@ -633,20 +639,12 @@ fn closing_reference_is_mid_sized() {
     assert!(false_n.iter().all(|&f| f == 0.0), "{false_n:?}");
 }
 
-/// The operator-blend reference with the opt-in `hand_hold_in_offsets` (the default
-/// controller freezes on it, see the module docs).
-fn hand_hold() -> RetargetConfig {
+/// The default controller before `hand_hold_in_offsets` became its default: the hand
+/// check's held-back steps are not recorded in the offsets (see the module docs).
+fn without_hand_hold() -> RetargetConfig {
     RetargetConfig {
-        hand_hold_in_offsets: true,
+        hand_hold_in_offsets: false,
         ..RetargetConfig::default()
-    }
-}
-
-/// The wrap options plus `hand_hold_in_offsets`.
-fn hand_hold_wrap() -> RetargetConfig {
-    RetargetConfig {
-        hand_hold_in_offsets: true,
-        ..wrap_options()
     }
 }
 
@@ -661,25 +659,25 @@ fn cylinder_0_35_m_closing_reference_safety_and_release() {
 }
 
 #[test]
-#[ignore = "measured: release 1.20 s (the forearms stay wedged until the opening reference leaves the cylinder)"]
+#[ignore = "measured: release 1.43 s (every channel <= 4 raw after 0.43 s, single channels at 2 raw until 1.43 s)"]
 fn cylinder_0_45_m_closing_reference_safety_and_release() {
     check_safety(0.45, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: hands 45/45 raw short (reported infeasible on 97/93 % of ticks), distal forearms 10/6 raw short"]
+#[ignore = "measured: hands 45/45 raw short (reported infeasible on 100 % of ticks), distal forearms 9 / 49 raw short"]
 fn cylinder_0_25_m_closing_reference() {
     check_all(0.25, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: hands 2.1/0.4 raw off but settle after 3.2 s (right) / never (left, ±20 raw swings); distal forearms 9.5 over / 0.6"]
+#[ignore = "measured: hands 47/34 raw short (the hand check's hold of the close stays in the offsets), distal forearms 5.1/1.4 raw over, none settles"]
 fn cylinder_0_35_m_closing_reference() {
     check_all(0.35, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: hands 46 short / 20 over, distal forearms 20 over / 11 short; release 1.2 s"]
+#[ignore = "measured: hands 13/32 raw short, distal forearms 12 short / 0.7 (in band after 2.27 s); release 1.43 s"]
 fn cylinder_0_45_m_closing_reference() {
     check_all(0.45, &RetargetConfig::default(), Reference::Closing);
 }
@@ -687,50 +685,56 @@ fn cylinder_0_45_m_closing_reference() {
 #[test]
 #[ignore = "measured: nothing touches (49-50 raw short, reported infeasible on 100 % of ticks)"]
 fn cylinder_0_25_m_closing_reference_wrap_options() {
-    check_all(0.25, &hand_hold_wrap(), Reference::Closing);
+    check_all(0.25, &wrap_options(), Reference::Closing);
 }
 
 #[test]
 #[ignore = "measured: hands and distal forearms never touch (47-50 raw short)"]
 fn cylinder_0_35_m_closing_reference_wrap_options() {
-    check_all(0.35, &hand_hold_wrap(), Reference::Closing);
+    check_all(0.35, &wrap_options(), Reference::Closing);
 }
 
 #[test]
 #[ignore = "measured: hands 49/22 raw short, distal forearms 20/20 raw over"]
 fn cylinder_0_45_m_closing_reference_wrap_options() {
-    check_all(0.45, &hand_hold_wrap(), Reference::Closing);
+    check_all(0.45, &wrap_options(), Reference::Closing);
 }
 
 #[test]
-fn cylinder_0_25_m_operator_blend_hand_hold_safety_and_release() {
-    check_safety(0.25, &hand_hold(), Reference::OperatorBlend);
+fn cylinder_0_25_m_operator_blend_safety_and_release() {
+    check_safety(0.25, &RetargetConfig::default(), Reference::OperatorBlend);
 }
 
 #[test]
-fn cylinder_0_35_m_operator_blend_hand_hold_safety_and_release() {
-    check_safety(0.35, &hand_hold(), Reference::OperatorBlend);
+fn cylinder_0_35_m_operator_blend_safety_and_release() {
+    check_safety(0.35, &RetargetConfig::default(), Reference::OperatorBlend);
 }
 
 #[test]
-fn cylinder_0_45_m_operator_blend_hand_hold_safety_and_release() {
-    check_safety(0.45, &hand_hold(), Reference::OperatorBlend);
+fn cylinder_0_45_m_operator_blend_safety_and_release() {
+    check_safety(0.45, &RetargetConfig::default(), Reference::OperatorBlend);
 }
 
 #[test]
-#[ignore = "measured: targets freeze at the hand check (nothing touches, 46-50 raw short); release never"]
+#[ignore = "measured: nothing touches (47-50 raw short), none settles; release 0.90 s"]
 fn cylinder_0_25_m_operator_blend() {
     check_all(0.25, &RetargetConfig::default(), Reference::OperatorBlend);
 }
 
 #[test]
-#[ignore = "measured: hands 22 short / 2.1 off (after 2.2 s), distal forearms 14 short / 6 over"]
+#[ignore = "measured: hands and distal forearms never touch (48-50 raw short); release 0.87 s"]
 fn cylinder_0_35_m_operator_blend() {
     check_all(0.35, &RetargetConfig::default(), Reference::OperatorBlend);
 }
 
 #[test]
-#[ignore = "measured: targets freeze at the hand check (46-50 raw short); release never"]
+#[ignore = "measured: hands 50/49 raw short, distal forearms 26/29 raw short (all reported infeasible); release 0.53 s"]
 fn cylinder_0_45_m_operator_blend() {
     check_all(0.45, &RetargetConfig::default(), Reference::OperatorBlend);
+}
+
+#[test]
+#[ignore = "measured: targets freeze at the hand check: nothing touches (46-50 raw short); release never (frozen posture reads up to 6 raw)"]
+fn cylinder_0_25_m_operator_blend_without_hand_hold() {
+    check_all(0.25, &without_hand_hold(), Reference::OperatorBlend);
 }
