@@ -69,9 +69,11 @@ pub struct RetargetConfig {
     /// pose the hand check judges, instead of the measured ones. Off by default (same
     /// notes).
     pub hand_row_on_targets: bool,
-    /// When the hand check shortens an arm's step, set that arm's offsets to the held
-    /// targets minus the reference (the offset absorbs the part of the reference
-    /// motion that would bring the hands together). On by default. Off (the earlier
+    /// When the hand check shortens an arm's step, set that arm's hand-hold
+    /// component (kept next to the force offset) to the held targets minus reference
+    /// and force offset: it absorbs the part of the reference motion that would bring
+    /// the hands together, and decays to 0 at `release_speed_rad_per_s` once the
+    /// commanded hands are beyond `min_hand_distance_m` + 3 cm. On by default. Off (the earlier
     /// behaviour): the offset moves by the shortened share of its own step only, so
     /// with a reference that keeps closing the hands the targets freeze and a later
     /// release never completes (see retarget/NOTES.md; measured with the scripted

@@ -38,7 +38,13 @@
 //!    clamped to the position limits and to one rate-limited step from the previous
 //!    target; if the commanded hands' padded capsules come closer than
 //!    `min_hand_distance_m` (and closer than before), the step of the arm(s) whose own
-//!    step does that is shortened (halved, quartered, or dropped).
+//!    step does that is shortened (halved, quartered, or dropped). With
+//!    `hand_hold_in_offsets` the part of the reference motion held back goes into a
+//!    per-joint hand-hold component next to the force offset (targets = reference +
+//!    force offset + hand hold); it decays towards 0 at `release_speed_rad_per_s`
+//!    (within the step and motor-lead limits) in ticks where the step with its decay
+//!    leaves the commanded hands beyond `min_hand_distance_m` + 3 cm. On release it
+//!    joins the force offset.
 //! 6. Infeasible force: a channel still below its reference (by more than the dead
 //!    band) whose pads pressed at less than half the commanded speed after all
 //!    limits (or whose arm was capped) reports its shortfall ref − measured.
@@ -124,7 +130,11 @@ pub struct Retargeter {
     body_sensors: Vec<usize>,
     /// Padded capsule of each hand, for the hand–hand clearance.
     hand_shapes: [HandShape; 2],
+    /// Force offsets (rad), integrated from the force law.
     offset: [f64; COMMANDED],
+    /// Hand-hold component (rad): the part of the reference motion the hand check
+    /// held back (`hand_hold_in_offsets`); decays to 0 once the hands have room.
+    hand_hold: [f64; COMMANDED],
     prev_target: Option<[f64; COMMANDED]>,
     prev_hand_distance: f64,
 }
@@ -250,6 +260,7 @@ impl Retargeter {
             body_sensors,
             hand_shapes,
             offset: [0.0; COMMANDED],
+            hand_hold: [0.0; COMMANDED],
             prev_target: None,
             prev_hand_distance: f64::INFINITY,
         })
@@ -260,15 +271,28 @@ impl Retargeter {
         &self.config
     }
 
-    /// Current force offsets added to the reference motion (rad), target order.
+    /// Current offsets added to the reference motion (rad), target order: force
+    /// offset plus hand-hold component.
     pub fn offsets(&self) -> [f64; COMMANDED] {
+        std::array::from_fn(|k| self.offset[k] + self.hand_hold[k])
+    }
+
+    /// Current force offsets (rad), target order: the integrated force law alone.
+    pub fn force_offsets(&self) -> [f64; COMMANDED] {
         self.offset
+    }
+
+    /// Current hand-hold component (rad), target order: the part of the reference
+    /// motion the hand check holds back (see `hand_hold_in_offsets`).
+    pub fn hand_hold(&self) -> [f64; COMMANDED] {
+        self.hand_hold
     }
 
     /// Forgets the force offsets and the previous targets (next tick starts from the
     /// measured joint state).
     pub fn reset(&mut self) {
         self.offset = [0.0; COMMANDED];
+        self.hand_hold = [0.0; COMMANDED];
         self.prev_target = None;
         self.prev_hand_distance = f64::INFINITY;
     }
@@ -337,18 +361,19 @@ impl Retargeter {
         input: &TickInput,
         prev: &[f64; COMMANDED],
         dt: f64,
+        offset: &[f64; COMMANDED],
     ) -> Result<[f64; 6]> {
         let cfg = &self.config;
         let base = 6 * arm;
         let mut v = Vector6::zeros();
         for j in 0..6 {
-            let o = self.offset[base + j];
+            let o = offset[base + j];
             let s = self.limits.step(base + j, dt);
             v[j] = -o.signum() * (cfg.release_speed_rad_per_s * dt).min(s).min(o.abs());
         }
         if v.iter().all(|x| *x == 0.0) {
             let mut o = [0.0; 6];
-            o.copy_from_slice(&self.offset[base..base + 6]);
+            o.copy_from_slice(&offset[base..base + 6]);
             return Ok(o);
         }
         let q_cmd = self.with_targets(&input.q, prev);
@@ -377,7 +402,7 @@ impl Retargeter {
         let mut out = [0.0; 6];
         for j in 0..6 {
             let s = self.limits.step(base + j, dt);
-            out[j] = self.offset[base + j] + v[j].clamp(-s, s);
+            out[j] = offset[base + j] + v[j].clamp(-s, s);
         }
         Ok(out)
     }
@@ -432,6 +457,13 @@ impl Retargeter {
         };
         let poses_cmd = self.model.link_poses(&q_cmd)?;
         let hand_gap = hands::closest(&self.hand_shapes[0], &self.hand_shapes[1], &poses_cmd);
+        // On release the hand-hold component joins the force offset (both return to
+        // the reference together); while tracking they are kept apart, so what the
+        // hand check held back can unwind without the force law's integral.
+        let total = self.offsets();
+        let mut base_offset = self.offset;
+        let mut base_hold = self.hand_hold;
+        let mut decayed = self.hand_hold;
         let mut new_offset = self.offset;
         let mut rows = [TaskMatrix::zeros(), TaskMatrix::zeros()];
         let mut wanted = [[0.0f64; 4]; 2];
@@ -566,16 +598,46 @@ impl Retargeter {
             }
             mode[arm] = if any_wants && !arm_capped[arm] {
                 Mode::TrackForce
-            } else if any_contact || self.offset[base..base + 6].iter().any(|o| *o != 0.0) {
+            } else if any_contact || total[base..base + 6].iter().any(|o| *o != 0.0) {
                 Mode::Release
             } else {
                 Mode::FollowMotion
             };
             // A capped arm backs off through the force law below, whatever the mode.
             if mode[arm] == Mode::Release && !arm_capped[arm] {
+                // Both offsets return together, as one (keeping the hand-hold part
+                // while the arm still touched measured slower releases).
+                base_offset[base..base + 6].copy_from_slice(&total[base..base + 6]);
+                base_hold[base..base + 6].fill(0.0);
+                decayed[base..base + 6].fill(0.0);
                 new_offset[base..base + 6]
-                    .copy_from_slice(&self.release_step(arm, &cols, input, &prev, dt)?);
+                    .copy_from_slice(&self.release_step(arm, &cols, input, &prev, dt, &total)?);
                 continue;
+            }
+            // Hand-hold decay: towards 0 at the release speed (within one step), but
+            // not so that the target leads the measured angle by more than the motor
+            // lead (or leaves the position limits) where it did not already. Whether
+            // the decay is taken depends on the hand check below.
+            for j in 0..6 {
+                let k = base + j;
+                let h = self.hand_hold[k];
+                if h == 0.0 {
+                    continue;
+                }
+                let r = input.reference_q[k];
+                let qm = input.q[self.commanded[k]];
+                let lead = cfg.max_motor_lead_rad[j];
+                let d = (cfg.release_speed_rad_per_s * dt)
+                    .min(self.limits.step(k, dt))
+                    .min(h.abs());
+                let o = self.offset[k];
+                decayed[k] = if h > 0.0 {
+                    let floor = self.limits.lower[k].max(qm - lead) - r - o;
+                    (h - d).max(floor.min(h))
+                } else {
+                    let ceil = self.limits.upper[k].min(qm + lead) - r - o;
+                    (h + d).min(ceil.max(h))
+                };
             }
             // Offset bounds per joint (anti-windup): the offset stops growing where the
             // target would leave the position limits or lead the measured angle past
@@ -587,8 +649,11 @@ impl Retargeter {
                 let r = input.reference_q[k];
                 let qm = input.q[self.commanded[k]];
                 let lead = cfg.max_motor_lead_rad[j];
-                hi[j] = self.limits.upper[k].min(qm + lead) - r;
-                lo[j] = self.limits.lower[k].max(qm - lead) - r;
+                // Room left by the hand-hold component, decayed or not (the hand
+                // check below picks one).
+                let (h, hd) = (self.hand_hold[k], decayed[k]);
+                hi[j] = self.limits.upper[k].min(qm + lead) - r - h.max(hd);
+                lo[j] = self.limits.lower[k].max(qm - lead) - r - h.min(hd);
             }
             // Joints pinned at a bound are taken out of the task and it is solved again,
             // so the free joints do the work instead of half a motion that no longer
@@ -629,20 +694,60 @@ impl Retargeter {
             }
         }
 
-        let mut targets = [0.0; COMMANDED];
-        for k in 0..COMMANDED {
-            targets[k] = self
-                .limits
-                .clamp(k, input.reference_q[k] + new_offset[k], prev[k], dt);
-        }
+        let targets_with = |hold: &[f64; COMMANDED]| -> [f64; COMMANDED] {
+            std::array::from_fn(|k| {
+                self.limits.clamp(
+                    k,
+                    input.reference_q[k] + new_offset[k] + hold[k],
+                    prev[k],
+                    dt,
+                )
+            })
+        };
+        let violates = |d: f64| d < cfg.min_hand_distance_m && d < self.prev_hand_distance;
 
         // Hand–hand distance, from forward kinematics of the commanded targets. A step
         // that brings the hands closer than the minimum, and closer than before, is
         // shortened — only for the arm(s) whose own step does that, so an arm that opens
         // or backs off is never held up by the other (holding both deadlocked the
         // release when the commanded hands were near the minimum).
+        //
+        // The hand-hold component decays only in a step that, decay included (both
+        // arms', else one arm's), leaves the hands beyond min distance + guard: so it
+        // unwinds once the hands have room and stays while the reference keeps
+        // closing them.
+        // Decay only with the hands out of the hand row's guard: decaying whenever
+        // the check passes also unwound the hold at the minimum distance, where the
+        // force offsets then took it over and the released arm's return closed the
+        // hands' gap (0.25 m operator-blend release 1.07 s; retarget/NOTES.md).
+        let decay_ok = |d: f64| d >= cfg.min_hand_distance_m + HAND_GUARD_M;
+        let mut hold = decayed;
+        let mut targets = targets_with(&hold);
         let mut distance = self.hand_distance(&self.with_targets(&input.q, &targets))?;
-        let violates = |d: f64| d < cfg.min_hand_distance_m && d < self.prev_hand_distance;
+        if decayed != base_hold && !decay_ok(distance) {
+            let mut candidates = Vec::with_capacity(3);
+            for arm in 0..2 {
+                let r = 6 * arm..6 * arm + 6;
+                if decayed[r.clone()] != base_hold[r.clone()] {
+                    let mut h = base_hold;
+                    h[r.clone()].copy_from_slice(&decayed[r]);
+                    candidates.push(h);
+                }
+            }
+            if candidates.len() < 2 {
+                // Only one arm decays: that was the candidate just tried.
+                candidates.clear();
+            }
+            candidates.push(base_hold);
+            for h in candidates {
+                hold = h;
+                targets = targets_with(&hold);
+                distance = self.hand_distance(&self.with_targets(&input.q, &targets))?;
+                if hold == base_hold || decay_ok(distance) {
+                    break;
+                }
+            }
+        }
         if violates(distance) {
             let mut approaching = [false; 2];
             for (arm, a) in approaching.iter_mut().enumerate() {
@@ -677,16 +782,16 @@ impl Retargeter {
             for k in 0..COMMANDED {
                 let a = alpha[k / 6];
                 targets[k] = prev[k] + a * (targets[k] - prev[k]);
-                new_offset[k] = if cfg.hand_hold_in_offsets && a < 1.0 {
-                    // The offset records where the held target is relative to the
-                    // reference, so a reference that keeps bringing the hands
-                    // together is held back, not chased: otherwise target and
-                    // reference + offset part ways and every later step (also the
-                    // hand row's push apart) is the same violating one, frozen.
-                    targets[k] - input.reference_q[k]
-                } else {
-                    self.offset[k] + a * (new_offset[k] - self.offset[k])
-                };
+                new_offset[k] = base_offset[k] + a * (new_offset[k] - base_offset[k]);
+                if cfg.hand_hold_in_offsets && a < 1.0 {
+                    // The hand-hold component records where the held target is
+                    // relative to reference + force offset, so a reference that keeps
+                    // bringing the hands together is held back, not chased: otherwise
+                    // target and reference + offsets part ways and every later step
+                    // (also the hand row's push apart) is the same violating one,
+                    // frozen.
+                    hold[k] = targets[k] - input.reference_q[k] - new_offset[k];
+                }
             }
         }
 
@@ -697,7 +802,8 @@ impl Retargeter {
             let base = 6 * arm;
             let mut moved = Vector6::zeros();
             for j in 0..6 {
-                moved[j] = (new_offset[base + j] - self.offset[base + j]) / dt;
+                let k = base + j;
+                moved[j] = (new_offset[k] + hold[k] - base_offset[k] - base_hold[k]) / dt;
             }
             let achieved = rows[arm] * moved;
             for i in 0..4 {
@@ -714,6 +820,7 @@ impl Retargeter {
         }
 
         self.offset = new_offset;
+        self.hand_hold = hold;
         self.prev_target = Some(targets);
         self.prev_hand_distance = distance;
         Ok(TickOutput {

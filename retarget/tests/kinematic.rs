@@ -560,3 +560,96 @@ fn without_hand_hold_the_targets_freeze_at_the_hand_check() {
     assert!(gap > 0.05, "{gap}");
     assert_eq!(moved, 0.0, "targets still move");
 }
+
+#[test]
+fn hand_hold_unwinds_once_the_reference_stops_closing_the_hands() {
+    // The reference closes onto joined hands (the hand check holds the arms back),
+    // then opens back to a posture where the hands have room. Every pad reads its
+    // reference (50 raw), so the force law commands nothing and the force offsets
+    // stay 0: whatever the targets still differ from the reference is the held-back
+    // part of the close. Once the hands are beyond the hand row's guard it must
+    // unwind to 0 (at the release speed, within the step limit), and the hands must
+    // never come closer than the minimum. (Before the hand-hold component it stayed
+    // in the offsets: 0.167 rad left.)
+    let model = model();
+    let cfg = RetargetConfig::default();
+    let mut ctl = Retargeter::new(&model, cfg.clone()).expect("ctl");
+    let mut open = robots::EMBRACE_LEFT;
+    open[3] += 0.3;
+    open[0] += 0.1;
+    let q_open = both_arms(&model, open);
+    let r_open = commanded_of(&model, &q_open);
+    let r_closed = commanded_of(&model, &both_arms(&model, robots::EMBRACE_LEFT));
+    let hand = |c: usize| {
+        let s = model.channel_sensors(robots::Channel::ALL[c])[0];
+        let spec = &model.sensors()[s];
+        retarget::hands::HandShape::of_link(&model, spec.link, spec.pose.translation.vector.into())
+    };
+    let (hl, hr) = (hand(0), hand(4));
+    let clearance =
+        |q: &[f64]| retarget::hands::clearance(&hl, &hr, &model.link_poses(q).expect("poses"));
+    let reference_at = |s: f64| -> [f64; 12] {
+        std::array::from_fn(|k| r_open[k] + (r_closed[k] - r_open[k]) * s)
+    };
+    // Back to the most closed posture on the path whose hands are 1 cm beyond the
+    // hand row's guard (2 + 3 cm).
+    let s_back = (0..=20)
+        .map(|i| i as f64 / 20.0)
+        .filter(|&s| clearance(&with_commanded(&model, &q_open, &reference_at(s))) >= 0.06)
+        .fold(0.0, f64::max);
+    let back_clearance = clearance(&with_commanded(&model, &q_open, &reference_at(s_back)));
+    println!("reference opens back to s = {s_back:.2} (hand clearance {back_clearance:.3} m)");
+    assert!(s_back > 0.2, "{s_back}");
+    let mut inp = input(&model, &q_open);
+    inp.reference_force = [50.0; 8];
+    inp.measured = [50.0; SENSOR_COUNT];
+    let speed: Vec<f64> = model
+        .commanded_dofs()
+        .iter()
+        .map(|&d| cfg.velocity_fraction * model.limits(d).velocity)
+        .collect();
+    let mut min_clearance = f64::INFINITY;
+    let mut prev = commanded_of(&model, &q_open);
+    let mut held = 0.0f64;
+    let mut gap_end = f64::INFINITY;
+    // 30 ticks closing, 20 held closed, 15 opening back to s_back, 60 there.
+    for tick in 0..125 {
+        let s = if tick < 30 {
+            tick as f64 / 30.0
+        } else if tick < 50 {
+            1.0
+        } else if tick < 65 {
+            1.0 + (s_back - 1.0) * (tick - 50) as f64 / 15.0
+        } else {
+            s_back
+        };
+        inp.reference_q = reference_at(s);
+        let out = ctl.tick(&inp).expect("tick");
+        for k in 0..12 {
+            let step = (speed[k] * inp.dt).min(cfg.max_step_rad);
+            assert!(
+                (out.targets[k] - prev[k]).abs() <= step + 1e-12,
+                "tick {tick} joint {k}"
+            );
+        }
+        prev = out.targets;
+        inp.q = with_commanded(&model, &inp.q, &out.targets);
+        min_clearance = min_clearance.min(clearance(&inp.q));
+        let gap = (0..12)
+            .map(|k| (out.targets[k] - inp.reference_q[k]).abs())
+            .fold(0.0, f64::max);
+        if tick == 49 {
+            held = gap;
+        }
+        gap_end = gap;
+    }
+    println!(
+        "smallest hand clearance {min_clearance:.3} m; target − reference: held closed \
+         {held:.3} rad, after opening back {gap_end:.2e} rad; offsets {:?}",
+        ctl.offsets()
+    );
+    assert!(min_clearance >= cfg.min_hand_distance_m - 1e-9);
+    assert!(held > 0.05, "the hand check held nothing back: {held}");
+    assert!(gap_end < 1e-9, "held-back part left: {gap_end} rad");
+    assert_eq!(ctl.offsets(), [0.0; 12]);
+}

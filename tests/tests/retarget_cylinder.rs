@@ -53,22 +53,24 @@
 //! Closing reference (`cylinder_*_m_closing_reference*`): the full oracle fails on all
 //! three diameters with the default controller and with the wrap options; see the
 //! ignore reasons. Default controller: while the reference closes, the presses bring
-//! the hands to the minimum distance, the hand check holds the arms back and the
-//! offsets keep the held-back part of the close (the left elbow up to 0.5 rad open
-//! on 0.35 m, 1.1 rad on 0.45 m), so the hands stay short on every size: 45 / 45 raw
-//! on 0.25 m (reported infeasible), 47 / 34 on 0.35 m (where the reference itself
-//! touches; 2.1 / 0.4 raw off with `hand_hold_in_offsets` off), 13 / 32 on 0.45 m.
-//! Distal forearms: 9 / 49 raw short on 0.25 m, 5.1 / 1.4 over on 0.35 m (none
-//! settles), 12 short / 0.7 on 0.45 m (the right one in the band only after 2.27 s).
-//! Safety and release pass on 0.25 / 0.35 m (release 0.77 s); on 0.45 m the release
-//! takes 1.43 s (`#[ignore]`d). With the wrap options the hands and distal forearms
-//! barely touch on 0.25 / 0.35 m (47–50 raw short).
+//! the hands to the minimum distance and the hand check holds the arms back; the
+//! held-back part of the close goes into the hand-hold component, which unwinds
+//! only while the hands are beyond `min_hand_distance_m` + 3 cm. On this reference
+//! they stay within that (the right elbow's hold stays at +0.55 rad on 0.35 m until
+//! 3.8 s), so the hands stay short on every size: 45 / 44 raw on 0.25 m (reported
+//! infeasible), 46 / 48 on 0.35 m (where the reference itself touches; 2.1 / 0.4 raw
+//! off with `hand_hold_in_offsets` off), 12 over / 45 short on 0.45 m. Distal
+//! forearms: 21 / 32 raw short on 0.25 m, 8.9 / 7.4 over on 0.35 m (none settles),
+//! 26 short / 94 over on 0.45 m. Safety and release pass on 0.25 / 0.35 m (release
+//! 0.77 s); on 0.45 m the release takes 1.10 s (`#[ignore]`d). With the wrap options
+//! the hands and distal forearms barely touch on 0.25 / 0.35 m (42–50 raw short).
 //!
 //! Operator-blend reference (`cylinder_*_m_operator_blend*`): the reference brings the
 //! hands 13 cm into each other. The default controller holds the arms back (the
-//! offsets absorb the held-back reference): safety and release pass on all three
-//! (release 0.90 / 0.87 / 0.53 s), but nothing settles and the hands never reach the
-//! cylinder (47–50 raw short). `cylinder_0_25_m_operator_blend_without_hand_hold`
+//! hand-hold component absorbs the held-back reference, and unwinds while the hands
+//! are beyond the guard): safety and release pass on all three (release 0.90 / 0.93 /
+//! 0.90 s), nothing settles; the hands touch but stay 17–43 raw short (max reading
+//! 200 raw on 0.25 m). `cylinder_0_25_m_operator_blend_without_hand_hold`
 //! keeps the earlier behaviour on record: the hand check drops every step that
 //! closes the hands while the reference keeps closing, so the targets freeze
 //! mid-way, nothing touches and the release never completes (the frozen posture
@@ -76,7 +78,8 @@
 //!
 //! Run with `--include-ignored --nocapture` for the figures; `RETARGET_TRACE=1`
 //! prints a trace (channels, modes, the left arm's reference / target / joints /
-//! offsets and pad gaps to the cylinder).
+//! offsets and pad gaps to the cylinder, the right arm's force offset and hand-hold
+//! component).
 
 use nalgebra::Isometry3;
 use rand::SeedableRng;
@@ -334,6 +337,10 @@ fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> V
             let qm: Vec<f64> = (0..6).map(|k| round(q[commanded[k]])).collect();
             let of: Vec<f64> = ctl.offsets()[..6].iter().map(|&v| round(v)).collect();
             println!("     left ref {r:?} target {tg:?} q {qm:?} offset {of:?}");
+            // Right arm: force offset and hand-hold component.
+            let fo: Vec<f64> = ctl.force_offsets()[6..].iter().map(|&v| round(v)).collect();
+            let hh: Vec<f64> = ctl.hand_hold()[6..].iter().map(|&v| round(v)).collect();
+            println!("     right force offset {fo:?} hand hold {hh:?}");
             let poses = model.link_poses(&q).expect("poses");
             let gaps: Vec<f64> = (0..4)
                 .map(|c| round(pad_gap(&model, &poses, Channel::ALL[c], diameter)))
@@ -659,25 +666,25 @@ fn cylinder_0_35_m_closing_reference_safety_and_release() {
 }
 
 #[test]
-#[ignore = "measured: release 1.43 s (every channel <= 4 raw after 0.43 s, single channels at 2 raw until 1.43 s)"]
+#[ignore = "measured: release 1.10 s"]
 fn cylinder_0_45_m_closing_reference_safety_and_release() {
     check_safety(0.45, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: hands 45/45 raw short (reported infeasible on 100 % of ticks), distal forearms 9 / 49 raw short"]
+#[ignore = "measured: hands 45/44 raw short (reported infeasible on 100 % of ticks), distal forearms 21 / 32 raw short"]
 fn cylinder_0_25_m_closing_reference() {
     check_all(0.25, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: hands 47/34 raw short (the hand check's hold of the close stays in the offsets), distal forearms 5.1/1.4 raw over, none settles"]
+#[ignore = "measured: hands 46/48 raw short (the hands stay within the hand row's guard, so the hand-hold part never unwinds), distal forearms 8.9/7.4 raw over, none settles"]
 fn cylinder_0_35_m_closing_reference() {
     check_all(0.35, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: hands 13/32 raw short, distal forearms 12 short / 0.7 (in band after 2.27 s); release 1.43 s"]
+#[ignore = "measured: hands 12 over / 45 short, distal forearms 26 short / 94 over; release 1.10 s"]
 fn cylinder_0_45_m_closing_reference() {
     check_all(0.45, &RetargetConfig::default(), Reference::Closing);
 }
@@ -689,13 +696,13 @@ fn cylinder_0_25_m_closing_reference_wrap_options() {
 }
 
 #[test]
-#[ignore = "measured: hands and distal forearms never touch (47-50 raw short)"]
+#[ignore = "measured: hands and distal forearms barely touch (42-50 raw short)"]
 fn cylinder_0_35_m_closing_reference_wrap_options() {
     check_all(0.35, &wrap_options(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: hands 49/22 raw short, distal forearms 20/20 raw over"]
+#[ignore = "measured: hands 49 short / 4 over, distal forearms 17 over / 49 short; release 1.30 s"]
 fn cylinder_0_45_m_closing_reference_wrap_options() {
     check_all(0.45, &wrap_options(), Reference::Closing);
 }
@@ -716,19 +723,19 @@ fn cylinder_0_45_m_operator_blend_safety_and_release() {
 }
 
 #[test]
-#[ignore = "measured: nothing touches (47-50 raw short), none settles; release 0.90 s"]
+#[ignore = "measured: hands 34/41 raw short, distal forearms 23 over / 50 short, none settles; release 0.90 s, max 200 raw"]
 fn cylinder_0_25_m_operator_blend() {
     check_all(0.25, &RetargetConfig::default(), Reference::OperatorBlend);
 }
 
 #[test]
-#[ignore = "measured: hands and distal forearms never touch (48-50 raw short); release 0.87 s"]
+#[ignore = "measured: hands 34/20 raw short, distal forearms 34 over / 14 short, none settles; release 0.93 s"]
 fn cylinder_0_35_m_operator_blend() {
     check_all(0.35, &RetargetConfig::default(), Reference::OperatorBlend);
 }
 
 #[test]
-#[ignore = "measured: hands 50/49 raw short, distal forearms 26/29 raw short (all reported infeasible); release 0.53 s"]
+#[ignore = "measured: hands 17/43 raw short, distal forearms 49/50 raw short (reported infeasible on 67-100 %); release 0.90 s"]
 fn cylinder_0_45_m_operator_blend() {
     check_all(0.45, &RetargetConfig::default(), Reference::OperatorBlend);
 }
