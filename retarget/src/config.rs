@@ -69,16 +69,14 @@ pub struct RetargetConfig {
     /// pose the hand check judges, instead of the measured ones. Off by default (same
     /// notes).
     pub hand_row_on_targets: bool,
-    /// When the hand check shortens an arm's step, set that arm's hand-hold
-    /// component (kept next to the force offset) to the held targets minus reference
-    /// and force offset: it absorbs the part of the reference motion that would bring
-    /// the hands together, and decays to 0 at `release_speed_rad_per_s` once the
-    /// commanded hands are beyond `min_hand_distance_m` + 3 cm. On by default. Off (the earlier
-    /// behaviour): the offset moves by the shortened share of its own step only, so
-    /// with a reference that keeps closing the hands the targets freeze and a later
-    /// release never completes (see retarget/NOTES.md; measured with the scripted
-    /// operator on a seed-2021 paper dataset: 28/66 online successes off, 32/66 on,
-    /// both-arm-contact failures 11 → 2).
+    /// When the hand check shortens an arm's step, keep the held-back part of the
+    /// reference motion in a separate hand-hold component (unwound once the hands
+    /// have room), so a reference that keeps closing the hands cannot freeze the
+    /// targets (see retarget/NOTES.md). Off by default: measured on paper-preset
+    /// datasets it gave the scripted operator 33/66 vs 28/66 online successes (seed
+    /// 2021) and the model 25/66 vs 23/66 (seed 2020), 19 vs 17 (seed 2021) — within
+    /// the noise — but the at-cap squeeze (`reliability_physics`) then saturates a pad
+    /// (255 raw vs 178 off) and the quick-preset "doing nothing" trial fails.
     pub hand_hold_in_offsets: bool,
     /// Vertical embrace axis (x, y in the torso/world frame, m): where the partner's
     /// torso is expected. Before contact, each channel presses with its pads that
@@ -106,7 +104,7 @@ impl Default for RetargetConfig {
             embrace_axis_m: [0.4, 0.0],
             approach_towards_axis: false,
             hand_row_on_targets: false,
-            hand_hold_in_offsets: true,
+            hand_hold_in_offsets: false,
         }
     }
 }

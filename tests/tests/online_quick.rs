@@ -132,10 +132,12 @@ fn cap() -> f64 {
 }
 
 #[test]
-#[ignore = "fails on the system as built (quick preset, 10 of 12 demos kept, online process noise \
-            1e-7): the arms never hold the partner (both arms in contact 0.0 s, hold medians 7/6 \
-            raw) and the robot never releases (trial cut at 30 s); largest 186 raw. It passed \
-            with the offline filter's 1e-8 and the earlier retargeter (hand hold off, 8 demos kept)"]
+#[ignore = "fails on the system as built (online filter process noise 1e-7, quick preset, 8 of 12 \
+            demos kept): the robot embraces (both arms 0.7 s, hold medians 15/7 raw) but never \
+            releases — after the partner steps back the phase halts short of the release and \
+            the trial is cut at 30 s (duration, release fail; largest 174 raw). It passed with \
+            the offline filter's 1e-8, under which the phase runs on its prior (see \
+            doing_nothing_leaves_the_robot_at_rest)"]
 fn standard_hug_with_the_seen_partner_succeeds() {
     let run = trial(Behaviour::StandardHugShort, 6);
     assert!(run.record.seen);
@@ -143,11 +145,10 @@ fn standard_hug_with_the_seen_partner_succeeds() {
     assert!(run.record.success, "failed {:?}", run.record.failed);
 }
 
+/// Passes with the online filter's process noise (`ONLINE_PROCESS_NOISE` = 1e-7):
+/// largest raise progress 0.23 (≤ 0.25), 0.1 raw asked. With the offline filter's 1e-8 it
+/// failed (the phase ran on its prior: raise progress 0.67, 11.5 raw asked).
 #[test]
-#[ignore = "fails on the system as built (quick preset, 10 of 12 demos kept): with nobody \
-            approaching the robot still half-raises its arms before the phase halts (raise \
-            progress 0.29 > 0.25, 0.1 raw asked). It passed (0.23) with the earlier retargeter \
-            (8 demos kept) and failed with the offline filter's process noise 1e-8 (0.67)"]
 fn doing_nothing_leaves_the_robot_at_rest() {
     let run = trial(Behaviour::DoingNothing, 12);
     let c = &run.record.criteria;
@@ -184,11 +185,11 @@ fn hold_and_approach_velocity(run: &TrialRun) -> (f64, f64) {
 }
 
 #[test]
-#[ignore = "fails on the system as built (quick preset, 10 of 12 demos kept, online process noise \
-            1e-7): the phase does not hold (0.069 /s in the hold vs 0.125 /s on the approach) and \
-            the arms never hold the partner (both arms 0.2 s, hold medians 1/3 raw; largest 255 \
-            raw on chest_left_2); with 1e-8 (earlier build): 0.110 vs 0.102 /s; with bip's r_floor \
-            1e-4 the phase held (0.003 vs 0.095 /s) but the robot let go the same way"]
+#[ignore = "fails on the system as built (quick preset, 8 of 12 demos kept, online process noise \
+            1e-7): the phase does not hold (0.098 /s in the hold vs 0.114 /s on the approach) and \
+            the robot lets go during the hold (hold medians 1/1 raw, comfort_band fails; largest \
+            255 raw on chest_left_2); with 1e-8: 0.110 vs 0.102 /s, same let-go; with bip's \
+            r_floor 1e-4 the phase held (0.003 vs 0.095 /s) but the robot let go the same way"]
 fn long_hug_holds_phase_during_the_hold_and_releases_after_the_partner() {
     let run = trial(Behaviour::StandardHugLong, 0);
     let (hold, approach) = hold_and_approach_velocity(&run);
@@ -213,10 +214,10 @@ fn long_hug_holds_phase_during_the_hold_and_releases_after_the_partner() {
 
 #[test]
 #[ignore = "fails on the system as built: of 7 quick-preset trials (one per behaviour, seen \
-            partner) the long hug reads 255 raw on chest_left_2 at 3.67 s and the short hug 255 \
-            raw on chest_right_2 at 4.43 s (cap 200); the others peak at 2-111 raw. The torso \
+            partner) the long hug reads 255 raw on chest_left_2 at 3.70 s and the short hug 212 \
+            raw on chest_right_2 at 4.53 s (cap 200); the others peak at 2-168 raw. The torso \
             corner pads are pressed by the partner's own embrace (the scripted operator's demos \
-            exceed the cap too)"]
+            exceed the cap too, 29 of 150 paper-preset demos)"]
 fn no_trial_exceeds_the_safety_cap() {
     let f = fixture();
     let cfg = OnlineConfig {

@@ -217,12 +217,11 @@ fn faults_keep_the_filter_finite() {
 }
 
 /// Every fault preset: no true reading above the safety cap. KNOWN TO FAIL (see the
-/// issue-5 report): on this small protocol the largest true reading stays at 106–154 raw
-/// without a fault and under dead / stuck sensors, but a pose occlusion (1 s, 3 s, and the
-/// combined preset) drives one to 255 raw. On the paper protocol readings pass the cap
-/// with and without faults (torso corner pads pressed by the partner's own embrace).
+/// issue-5 report): on this small protocol the largest true reading is 255 raw already
+/// without a fault (228–255 under every preset), a torso corner pad pressed by the
+/// partner's own embrace.
 #[test]
-#[ignore = "known failure: occlusion_1s, occlusion_3s and the combined preset drive a true reading to 255 raw (cap 200); no fault / dead / stuck: 106-154 raw"]
+#[ignore = "known failure: a true reading passes the 200 raw cap under every preset (255 raw without faults; 228-255 with), online filter process noise 1e-7"]
 fn every_fault_keeps_the_robot_under_the_safety_cap() {
     let rep = fault_report(&benchmarks::online::Faults::PRESETS);
     for f in &rep.faults {
