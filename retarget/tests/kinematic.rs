@@ -462,16 +462,12 @@ fn both_arms(model: &RobotModel, left: [f64; 7]) -> Vec<f64> {
 /// The reference closes from an open embrace (hands 15 cm apart) to `EMBRACE_LEFT`,
 /// where the hands' capsules overlap, with 50 raw requested on every channel and no
 /// contact: the hand check must hold the arms back. Runs 60 ticks (the close takes
-/// 30) with `hand_hold_in_offsets` set to `hold`; returns the controller, the last
-/// input, the open reference and the smallest hand clearance seen.
+/// 30) with `cfg`; returns the controller, the last input, the open reference and the
+/// smallest hand clearance seen.
 fn close_onto_joined_hands(
     model: &RobotModel,
-    hold: bool,
+    cfg: RetargetConfig,
 ) -> (Retargeter, TickInput, [f64; 12], f64) {
-    let cfg = RetargetConfig {
-        hand_hold_in_offsets: hold,
-        ..RetargetConfig::default()
-    };
     let mut ctl = Retargeter::new(model, cfg).expect("ctl");
     let mut open = robots::EMBRACE_LEFT;
     open[3] += 0.3;
@@ -509,12 +505,15 @@ fn close_onto_joined_hands(
 
 #[test]
 fn hand_hold_in_offsets_holds_back_a_reference_that_joins_the_hands() {
-    // With `hand_hold_in_offsets` (the default) the offsets record the held-back
-    // part, so targets stay reference + offset; and on release (no force, reference
-    // back open) the arms return to the reference.
+    // With the opt-in `hand_hold_in_offsets` the offsets record the held-back part,
+    // so targets stay reference + offset; and on release (no force, reference back
+    // open) the arms return to the reference.
     let model = model();
-    assert!(RetargetConfig::default().hand_hold_in_offsets);
-    let (mut ctl, mut inp, r_open, min_clearance) = close_onto_joined_hands(&model, true);
+    let cfg = RetargetConfig {
+        hand_hold_in_offsets: true,
+        ..RetargetConfig::default()
+    };
+    let (mut ctl, mut inp, r_open, min_clearance) = close_onto_joined_hands(&model, cfg);
     println!("smallest hand clearance while closing {min_clearance:.3} m");
     assert!(min_clearance >= RetargetConfig::default().min_hand_distance_m - 1e-9);
     let held = ctl.offsets();
@@ -540,12 +539,14 @@ fn hand_hold_in_offsets_holds_back_a_reference_that_joins_the_hands() {
 
 #[test]
 fn without_hand_hold_the_targets_freeze_at_the_hand_check() {
-    // The earlier behaviour (`hand_hold_in_offsets: false`): the hands are kept
-    // apart as well, but the offsets do not record the held-back reference, so the
-    // targets part from reference + offset and stop moving: every later step is the
-    // same violating one (the freeze retarget/NOTES.md describes).
+    // The default (`hand_hold_in_offsets` off): the hands are kept apart as well, but
+    // the offsets do not record the held-back reference, so the targets part from
+    // reference + offset and stop moving: every later step is the same violating one
+    // (the freeze retarget/NOTES.md describes).
     let model = model();
-    let (mut ctl, inp, _, min_clearance) = close_onto_joined_hands(&model, false);
+    assert!(!RetargetConfig::default().hand_hold_in_offsets);
+    let (mut ctl, inp, _, min_clearance) =
+        close_onto_joined_hands(&model, RetargetConfig::default());
     println!("smallest hand clearance while closing {min_clearance:.3} m");
     assert!(min_clearance >= RetargetConfig::default().min_hand_distance_m - 1e-9);
     let a = ctl.tick(&inp).expect("tick");
@@ -572,7 +573,10 @@ fn hand_hold_unwinds_once_the_reference_stops_closing_the_hands() {
     // never come closer than the minimum. (Before the hand-hold component it stayed
     // in the offsets: 0.167 rad left.)
     let model = model();
-    let cfg = RetargetConfig::default();
+    let cfg = RetargetConfig {
+        hand_hold_in_offsets: true,
+        ..RetargetConfig::default()
+    };
     let mut ctl = Retargeter::new(&model, cfg.clone()).expect("ctl");
     let mut open = robots::EMBRACE_LEFT;
     open[3] += 0.3;
