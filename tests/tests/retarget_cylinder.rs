@@ -33,9 +33,9 @@
 //!
 //! `*_safety_and_release` tests assert the precondition, truthful infeasibility
 //! reports, release and saturation, and print the tracking figures; the others assert
-//! every oracle. The default controller has `hand_hold_in_offsets` on (see
-//! retarget/NOTES.md); `without_hand_hold` is the earlier default. Measured (at the
-//! commit that added this text; figures L / R):
+//! every oracle. The default controller has `hand_hold_in_offsets` off; `hand_hold`
+//! tests switch the opt-in on (see retarget/NOTES.md). Measured (at the commit that
+//! added this text; figures L / R):
 //!
 //! Open reference (`cylinder_*_m`, default controller, `#[ignore]`d): the pads head
 //! along their own normals from pads 0.15–0.55 m off the cylinder, so the hands sweep
@@ -46,35 +46,42 @@
 //! `cylinder_*_m_wrap_options` (opt-in `approach_towards_axis`, `hand_row_on_targets`,
 //! 0.15 m/s approach and cap back-off): the hands touch (13–39 raw short, one still
 //! misses the 0.25 m cylinder), distal forearms within 2–10 raw on 0.35/0.45 m (in the
-//! band on 0.45 m after 2.8–3.3 s), 3.5 short / 78 over on 0.25 m. The hand check
-//! does not act on this reference: the figures are the same with
-//! `hand_hold_in_offsets` off.
+//! band on 0.45 m after 2.8–3.3 s), 3.5 short / 78 over on 0.25 m (max reading
+//! 212 raw). The hand check does not act on this reference, so `hand_hold_in_offsets`
+//! changes nothing here.
 //!
 //! Closing reference (`cylinder_*_m_closing_reference*`): the full oracle fails on all
-//! three diameters with the default controller and with the wrap options; see the
-//! ignore reasons. Default controller: while the reference closes, the presses bring
-//! the hands to the minimum distance and the hand check holds the arms back; the
-//! held-back part of the close goes into the hand-hold component, which unwinds
-//! only while the hands are beyond `min_hand_distance_m` + 3 cm. On this reference
-//! they stay within that (the right elbow's hold stays at +0.55 rad on 0.35 m until
-//! 3.8 s), so the hands stay short on every size: 45 / 44 raw on 0.25 m (reported
-//! infeasible), 46 / 48 on 0.35 m (where the reference itself touches; 2.1 / 0.4 raw
-//! off with `hand_hold_in_offsets` off), 12 over / 45 short on 0.45 m. Distal
-//! forearms: 21 / 32 raw short on 0.25 m, 8.9 / 7.4 over on 0.35 m (none settles),
-//! 26 short / 94 over on 0.45 m. Safety and release pass on 0.25 / 0.35 m (release
-//! 0.77 s); on 0.45 m the release takes 1.10 s (`#[ignore]`d). With the wrap options
-//! the hands and distal forearms barely touch on 0.25 / 0.35 m (42–50 raw short).
+//! three diameters with the default controller and with the wrap options (+
+//! `hand_hold_in_offsets`); see the ignore reasons. Default controller: on 0.35 m
+//! (where the reference itself touches) the hands end in the band on the mean
+//! (2.1 / 0.4 raw off) but swing ±20 raw and settle after 3.2 s (right) or never
+//! (left); distal forearms 9.5 over / 0.6 off. On 0.25 m the hands stay 45 raw short
+//! (truthfully reported infeasible on 97 / 93 % of the ticks: the elbows are at
+//! the reference and the press cannot bring the hands further round), the distal
+//! forearms 10 / 6 short. On 0.45 m (the reference lies inside) one hand is 46 short,
+//! the other 20 over, distal forearms 20 over / 11 short, and the release takes
+//! 1.20 s: the forearms stay wedged until the opening reference leaves the cylinder.
+//! Safety and release pass on 0.25 / 0.35 m (release 0.77 s). With
+//! `hand_hold_in_offsets` (`*_closing_reference_hand_hold_safety_and_release`) the
+//! held-back part of the close goes into the hand-hold component, which unwinds only
+//! while the hands are beyond `min_hand_distance_m` + 3 cm; on this reference they
+//! stay within that, so the hands stay short on every size (45 / 44 raw on 0.25 m,
+//! 46 / 48 on 0.35 m, 12 over / 45 short on 0.45 m); safety and release pass on
+//! 0.25 / 0.35 m (0.77 s), the 0.45 m release takes 1.10 s (`#[ignore]`d). With the
+//! wrap options (+ `hand_hold_in_offsets`) the hands and distal forearms barely touch
+//! on 0.25 / 0.35 m (42–50 raw short); 0.45 m release 1.30 s.
 //!
 //! Operator-blend reference (`cylinder_*_m_operator_blend*`): the reference brings the
-//! hands 13 cm into each other. The default controller holds the arms back (the
-//! hand-hold component absorbs the held-back reference, and unwinds while the hands
-//! are beyond the guard): safety and release pass on all three (release 0.90 / 0.93 /
+//! hands 13 cm into each other. With the default controller the hand check drops
+//! every step that closes them while the reference keeps closing, so the targets
+//! freeze mid-way on 0.25 / 0.45 m: nothing touches (46–50 raw short) and the release
+//! never completes (the frozen posture reads self-deformation, up to 6 raw); 0.35 m
+//! escapes (hands 22 short / 2.1 off, release 0.87 s). With the opt-in
+//! `hand_hold_in_offsets` (`*_operator_blend_hand_hold_safety_and_release`) the
+//! hand-hold component absorbs the held-back reference and unwinds while the hands
+//! are beyond the guard: safety and release pass on all three (release 0.90 / 0.93 /
 //! 0.90 s), nothing settles; the hands touch but stay 17–43 raw short (max reading
-//! 200 raw on 0.25 m). `cylinder_0_25_m_operator_blend_without_hand_hold`
-//! keeps the earlier behaviour on record: the hand check drops every step that
-//! closes the hands while the reference keeps closing, so the targets freeze
-//! mid-way, nothing touches and the release never completes (the frozen posture
-//! reads self-deformation, up to 6 raw).
+//! 200 raw on 0.25 m).
 //!
 //! Run with `--include-ignored --nocapture` for the figures; `RETARGET_TRACE=1`
 //! prints a trace (channels, modes, the left arm's reference / target / joints /
@@ -646,12 +653,20 @@ fn closing_reference_is_mid_sized() {
     assert!(false_n.iter().all(|&f| f == 0.0), "{false_n:?}");
 }
 
-/// The default controller before `hand_hold_in_offsets` became its default: the hand
-/// check's held-back steps are not recorded in the offsets (see the module docs).
-fn without_hand_hold() -> RetargetConfig {
+/// The opt-in `hand_hold_in_offsets` (off by default, see retarget/NOTES.md): the part
+/// of the reference motion the hand check holds back goes into the hand-hold component.
+fn hand_hold() -> RetargetConfig {
     RetargetConfig {
-        hand_hold_in_offsets: false,
+        hand_hold_in_offsets: true,
         ..RetargetConfig::default()
+    }
+}
+
+/// The wrap options plus `hand_hold_in_offsets`.
+fn hand_hold_wrap() -> RetargetConfig {
+    RetargetConfig {
+        hand_hold_in_offsets: true,
+        ..wrap_options()
     }
 }
 
@@ -666,82 +681,92 @@ fn cylinder_0_35_m_closing_reference_safety_and_release() {
 }
 
 #[test]
-#[ignore = "measured: release 1.10 s"]
+#[ignore = "measured: release 1.20 s (the forearms stay wedged until the opening reference leaves the cylinder)"]
 fn cylinder_0_45_m_closing_reference_safety_and_release() {
     check_safety(0.45, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: hands 45/44 raw short (reported infeasible on 100 % of ticks), distal forearms 21 / 32 raw short"]
+#[ignore = "measured: hands 45/45 raw short (reported infeasible on 97/93 % of ticks), distal forearms 10/6 raw short"]
 fn cylinder_0_25_m_closing_reference() {
     check_all(0.25, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: hands 46/48 raw short (the hands stay within the hand row's guard, so the hand-hold part never unwinds), distal forearms 8.9/7.4 raw over, none settles"]
+#[ignore = "measured: hands 2.1/0.4 raw off but settle after 3.2 s (right) / never (left, ±20 raw swings); distal forearms 9.5 over / 0.6"]
 fn cylinder_0_35_m_closing_reference() {
     check_all(0.35, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: hands 12 over / 45 short, distal forearms 26 short / 94 over; release 1.10 s"]
+#[ignore = "measured: hands 46 short / 20 over, distal forearms 20 over / 11 short; release 1.20 s"]
 fn cylinder_0_45_m_closing_reference() {
     check_all(0.45, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: nothing touches (49-50 raw short, reported infeasible on 100 % of ticks)"]
-fn cylinder_0_25_m_closing_reference_wrap_options() {
-    check_all(0.25, &wrap_options(), Reference::Closing);
+fn cylinder_0_25_m_closing_reference_hand_hold_safety_and_release() {
+    check_safety(0.25, &hand_hold(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: hands and distal forearms barely touch (42-50 raw short)"]
+fn cylinder_0_35_m_closing_reference_hand_hold_safety_and_release() {
+    check_safety(0.35, &hand_hold(), Reference::Closing);
+}
+
+#[test]
+#[ignore = "measured: release 1.10 s"]
+fn cylinder_0_45_m_closing_reference_hand_hold_safety_and_release() {
+    check_safety(0.45, &hand_hold(), Reference::Closing);
+}
+
+#[test]
+#[ignore = "measured: nothing touches (49-50 raw short, reported infeasible on 100 % of ticks)"]
+fn cylinder_0_25_m_closing_reference_wrap_options() {
+    check_all(0.25, &hand_hold_wrap(), Reference::Closing);
+}
+
+#[test]
+#[ignore = "measured: hands 49/50 raw short, distal forearms 48/42 raw short (max reading 205 raw)"]
 fn cylinder_0_35_m_closing_reference_wrap_options() {
-    check_all(0.35, &wrap_options(), Reference::Closing);
+    check_all(0.35, &hand_hold_wrap(), Reference::Closing);
 }
 
 #[test]
 #[ignore = "measured: hands 49 short / 4 over, distal forearms 17 over / 49 short; release 1.30 s"]
 fn cylinder_0_45_m_closing_reference_wrap_options() {
-    check_all(0.45, &wrap_options(), Reference::Closing);
+    check_all(0.45, &hand_hold_wrap(), Reference::Closing);
 }
 
 #[test]
-fn cylinder_0_25_m_operator_blend_safety_and_release() {
-    check_safety(0.25, &RetargetConfig::default(), Reference::OperatorBlend);
+fn cylinder_0_25_m_operator_blend_hand_hold_safety_and_release() {
+    check_safety(0.25, &hand_hold(), Reference::OperatorBlend);
 }
 
 #[test]
-fn cylinder_0_35_m_operator_blend_safety_and_release() {
-    check_safety(0.35, &RetargetConfig::default(), Reference::OperatorBlend);
+fn cylinder_0_35_m_operator_blend_hand_hold_safety_and_release() {
+    check_safety(0.35, &hand_hold(), Reference::OperatorBlend);
 }
 
 #[test]
-fn cylinder_0_45_m_operator_blend_safety_and_release() {
-    check_safety(0.45, &RetargetConfig::default(), Reference::OperatorBlend);
+fn cylinder_0_45_m_operator_blend_hand_hold_safety_and_release() {
+    check_safety(0.45, &hand_hold(), Reference::OperatorBlend);
 }
 
 #[test]
-#[ignore = "measured: hands 34/41 raw short, distal forearms 23 over / 50 short, none settles; release 0.90 s, max 200 raw"]
+#[ignore = "measured: targets freeze at the hand check: nothing touches (46-50 raw short); release never (frozen posture reads up to 6 raw)"]
 fn cylinder_0_25_m_operator_blend() {
     check_all(0.25, &RetargetConfig::default(), Reference::OperatorBlend);
 }
 
 #[test]
-#[ignore = "measured: hands 34/20 raw short, distal forearms 34 over / 14 short, none settles; release 0.93 s"]
+#[ignore = "measured: hands 22 short / 2.1 off (after 2.2 s), distal forearms 14 short / 6 over (after 3.4 s)"]
 fn cylinder_0_35_m_operator_blend() {
     check_all(0.35, &RetargetConfig::default(), Reference::OperatorBlend);
 }
 
 #[test]
-#[ignore = "measured: hands 17/43 raw short, distal forearms 49/50 raw short (reported infeasible on 67-100 %); release 0.90 s"]
+#[ignore = "measured: targets freeze at the hand check: nothing touches (46-50 raw short); release never (frozen posture reads up to 6 raw)"]
 fn cylinder_0_45_m_operator_blend() {
     check_all(0.45, &RetargetConfig::default(), Reference::OperatorBlend);
-}
-
-#[test]
-#[ignore = "measured: targets freeze at the hand check: nothing touches (46-50 raw short); release never (frozen posture reads up to 6 raw)"]
-fn cylinder_0_25_m_operator_blend_without_hand_hold() {
-    check_all(0.25, &without_hand_hold(), Reference::OperatorBlend);
 }
