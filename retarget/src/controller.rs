@@ -497,16 +497,16 @@ impl Retargeter {
                         continue;
                     }
                     -cfg.cap_backoff_speed_m_per_s
-                } else if torso_hold {
-                    if !contact {
-                        continue;
-                    }
-                    (cfg.admittance_gain_m_per_s_per_count * dead_band(r - m, db))
-                        .clamp(-cfg.max_pad_speed_m_per_s, 0.0)
                 } else if contact {
+                    // Holding on a torso over-cap: the force law may loosen, not press.
+                    let press_max = if torso_hold {
+                        0.0
+                    } else {
+                        cfg.max_pad_speed_m_per_s
+                    };
                     (cfg.admittance_gain_m_per_s_per_count * dead_band(r - m, db))
-                        .clamp(-cfg.max_pad_speed_m_per_s, cfg.max_pad_speed_m_per_s)
-                } else if wants {
+                        .clamp(-cfg.max_pad_speed_m_per_s, press_max)
+                } else if wants && !torso_hold {
                     // Not touching yet: close the gap at the approach speed (the
                     // admittance gain is sized for the stiff loaded contact and would
                     // crawl through free space).
@@ -713,30 +713,28 @@ impl Retargeter {
         // release when the commanded hands were near the minimum).
         //
         // The hand-hold component decays only in a step that, decay included (both
-        // arms', else one arm's), leaves the hands beyond min distance + guard: so it
-        // unwinds once the hands have room and stays while the reference keeps
-        // closing them.
-        // Decay only with the hands out of the hand row's guard: decaying whenever
-        // the check passes also unwound the hold at the minimum distance, where the
-        // force offsets then took it over and the released arm's return closed the
-        // hands' gap (0.25 m operator-blend release 1.07 s; retarget/NOTES.md).
+        // arms', else one arm's), leaves the hands beyond min distance + the hand
+        // row's guard: so it unwinds once the hands have room and stays while the
+        // reference keeps closing them. (Decaying whenever the check passes also
+        // unwound the hold at the minimum distance, where the force offsets took it
+        // over and the released arm's return closed the hands' gap: 0.25 m
+        // operator-blend release 1.07 s; retarget/NOTES.md.)
         let decay_ok = |d: f64| d >= cfg.min_hand_distance_m + HAND_GUARD_M;
         let mut hold = decayed;
         let mut targets = targets_with(&hold);
         let mut distance = self.hand_distance(&self.with_targets(&input.q, &targets))?;
         if decayed != base_hold && !decay_ok(distance) {
+            let arm_decays =
+                |arm: usize| decayed[6 * arm..6 * arm + 6] != base_hold[6 * arm..6 * arm + 6];
+            // One arm's decay alone, when both decay (with only one decaying, that was
+            // the step just tried); then no decay.
             let mut candidates = Vec::with_capacity(3);
-            for arm in 0..2 {
-                let r = 6 * arm..6 * arm + 6;
-                if decayed[r.clone()] != base_hold[r.clone()] {
+            if arm_decays(0) && arm_decays(1) {
+                for arm in 0..2 {
                     let mut h = base_hold;
-                    h[r.clone()].copy_from_slice(&decayed[r]);
+                    h[6 * arm..6 * arm + 6].copy_from_slice(&decayed[6 * arm..6 * arm + 6]);
                     candidates.push(h);
                 }
-            }
-            if candidates.len() < 2 {
-                // Only one arm decays: that was the candidate just tried.
-                candidates.clear();
             }
             candidates.push(base_hold);
             for h in candidates {
