@@ -352,6 +352,28 @@ pub struct EpisodeSummary {
     pub joint_travel_rad: f64,
     /// Whether the episode hit `max_duration_s` before everyone was done.
     pub timed_out: bool,
+    /// The episode's largest reading: when, where and what pressed it (`None`
+    /// while every reading is 0).
+    #[serde(default)]
+    pub peak: Option<PeakContact>,
+}
+
+/// The first frame at which the episode's largest raw reading was reached.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PeakContact {
+    /// Frame time (s).
+    pub t_s: f64,
+    /// Sensor name.
+    pub sensor: String,
+    /// Raw reading.
+    pub raw: u8,
+    /// What pressed that pad hardest at the frame's last physics step: a partner
+    /// segment (`Torso`, `Head`, `RightUpperArm`, …), `other` (a collider that is not
+    /// the partner's), or `None` when nothing touched it then (a reading from the
+    /// foam's lag or the robot's own deformation).
+    pub pressed_by: Option<String>,
+    /// The partner's phase at that frame.
+    pub partner_phase: Phase,
 }
 
 /// The result of one episode; per-frame arrays at 30 Hz.
@@ -382,6 +404,21 @@ impl EpisodeOutput {
     pub fn frames(&self) -> usize {
         self.pose.len()
     }
+}
+
+/// What presses sensor `i` hardest after the last step (see [`PeakContact`]).
+fn pressed_by(world: &RobotWorld, partner: &Partner, i: usize) -> Option<String> {
+    let (other, _) = world
+        .pad_contacts(i)
+        .into_iter()
+        .max_by(|a, b| a.1.total_cmp(&b.1))?;
+    let segment = partner
+        .body()
+        .colliders()
+        .iter()
+        .find(|(h, _)| *h == other)
+        .map(|(_, kind)| format!("{kind:?}"));
+    Some(segment.unwrap_or_else(|| "other".to_string()))
 }
 
 /// Runs one episode with the scripted operator (seeded from `seed`).
@@ -459,6 +496,7 @@ pub fn run_with_controller<C: Controller + ?Sized>(
             walked_at_first_contact_m: None,
             joint_travel_rad: 0.0,
             timed_out: false,
+            peak: None,
         },
         records: cfg.record_frames.then(Vec::new),
         physics_steps: 0,
@@ -547,6 +585,20 @@ pub fn run_with_controller<C: Controller + ?Sized>(
         s.both_arms_contact_frames += (arm[0] && arm[1]) as u32;
         for (k, v) in tick.targets.iter().enumerate() {
             s.joint_travel_rad = s.joint_travel_rad.max((v - first_targets[k]).abs());
+        }
+        let (peak_i, &peak_raw) = raw
+            .iter()
+            .enumerate()
+            .max_by_key(|&(i, r)| (*r, std::cmp::Reverse(i)))
+            .unwrap_or((0, &0));
+        if peak_raw > s.peak.as_ref().map_or(0, |p| p.raw) {
+            s.peak = Some(PeakContact {
+                t_s: t,
+                sensor: model.sensors()[peak_i].name.clone(),
+                raw: peak_raw,
+                pressed_by: pressed_by(&world, &partner, peak_i),
+                partner_phase: partner.phase(),
+            });
         }
         if let Some(recs) = out.records.as_mut() {
             recs.push(FrameRecord {

@@ -90,6 +90,49 @@ fn standard_hug_end_to_end() {
     // Contact only between the partner's arrival and its departure.
     let first = ev.first_contact_s.expect("contact");
     assert!(first >= ev.partner.walk_start_s.unwrap_or(0.0));
+    check_peak(&m, &out);
+    let peak = s.peak.as_ref().expect("a peak");
+    let by = peak
+        .pressed_by
+        .as_deref()
+        .expect("something pressed the peak pad");
+    assert!(SEGMENTS.contains(&by), "pressed by {by}");
+}
+
+const SEGMENTS: [&str; 8] = [
+    "Torso",
+    "Head",
+    "RightUpperArm",
+    "RightForearm",
+    "RightHand",
+    "LeftUpperArm",
+    "LeftForearm",
+    "LeftHand",
+];
+
+/// The summary's peak is the first frame at which the episode's largest reading was
+/// reached, on the sensor it names, with the partner phase recorded at that frame.
+fn check_peak(m: &RobotModel, out: &EpisodeOutput) {
+    let s = &out.summary;
+    let top = s.peak_sensor_raw.iter().copied().max().unwrap_or(0);
+    let Some(peak) = s.peak.as_ref() else {
+        assert_eq!(top, 0, "no peak recorded but a reading of {top}");
+        return;
+    };
+    assert_eq!(peak.raw, top);
+    let i = m
+        .sensors()
+        .iter()
+        .position(|x| x.name == peak.sensor)
+        .expect("peak sensor name");
+    let recs = out.records.as_ref().expect("records");
+    let k = recs
+        .iter()
+        .position(|r| (r.t_s - peak.t_s).abs() < 1e-9)
+        .expect("peak frame");
+    assert_eq!(out.sensors[k][i], top);
+    assert!(out.sensors[..k].iter().all(|f| f.iter().all(|&r| r < top)));
+    assert_eq!(recs[k].partner_phase, peak.partner_phase);
 }
 
 fn touched(out: &EpisodeOutput) -> Vec<usize> {
@@ -179,6 +222,11 @@ fn doing_nothing_produces_no_motion() {
         .fold(0.0, f64::max);
     assert!(moved < 0.01, "keypoints moved {moved} m");
     assert!(out.summary.peak_sensor_raw.iter().all(|&r| r < CONTACT_RAW));
+    // Nothing touches the robot: its largest (noise) reading was pressed by nothing.
+    check_peak(&m, &out);
+    if let Some(p) = &out.summary.peak {
+        assert_eq!(p.pressed_by, None, "{p:?}");
+    }
     assert!(
         out.summary.joint_travel_rad < 0.01,
         "robot moved {} rad",

@@ -215,9 +215,10 @@ fn long_hug_holds_phase_during_the_hold_and_releases_after_the_partner() {
 #[test]
 #[ignore = "fails on the system as built: of 7 quick-preset trials (one per behaviour, seen \
             partner) the long hug reads 255 raw on chest_left_2 at 3.70 s and the short hug 212 \
-            raw on chest_right_2 at 4.53 s (cap 200); the others peak at 2-168 raw. The torso \
-            corner pads are pressed by the partner's own embrace (the scripted operator's demos \
-            exceed the cap too, 29 of 150 paper-preset demos)"]
+            raw on chest_right_2 at 4.53 s (cap 200), each pressed by the partner's own forearm \
+            (right, left) while it holds; the others peak at 2-168 raw. The scripted operator's \
+            demos exceed the cap too: 29 of 150 paper-preset demos, 19 of them on a chest or back \
+            pad pressed by the partner's forearm or hand"]
 fn no_trial_exceeds_the_safety_cap() {
     let f = fixture();
     let cfg = OnlineConfig {
@@ -240,8 +241,14 @@ fn no_trial_exceeds_the_safety_cap() {
     .unwrap();
     for t in &run.result.trials {
         println!(
-            "{} {}: largest {} raw ({} at {:.2} s)",
-            t.index, t.behaviour, t.max_force_raw, t.max_force_sensor, t.max_force_t_s
+            "{} {}: largest {} raw ({} at {:.2} s, pressed by {:?}, partner {:?})",
+            t.index,
+            t.behaviour,
+            t.max_force_raw,
+            t.max_force_sensor,
+            t.max_force_t_s,
+            t.max_force_pressed_by,
+            t.max_force_partner_phase
         );
     }
     for t in &run.result.trials {

@@ -1,6 +1,7 @@
 //! `online.md`: the success table beside the paper's, the criteria, failure modes, the
 //! force-realisation gap, population mode and the figures.
 
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use super::run::TrialSet;
@@ -163,12 +164,18 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
     if !over.is_empty() {
         let _ = writeln!(
             o,
-            "\nTrials with a sensor above the safety cap ({cap} raw): where and when it first read its peak:\n"
+            "\nTrials with a sensor above the safety cap ({cap} raw): where and when it first read its peak, what pressed that pad then (partner segment; `other`: not the partner; none: nothing touching, foam lag or self-deformation) and the partner's phase:\n"
         );
-        for t in over {
+        let mut by_cause: BTreeMap<(String, String), usize> = BTreeMap::new();
+        for t in &over {
+            let by = t.max_force_pressed_by.as_deref().unwrap_or("none");
+            let phase = t.max_force_partner_phase.as_deref().unwrap_or("?");
+            *by_cause
+                .entry((by.to_string(), phase.to_string()))
+                .or_default() += 1;
             let _ = writeln!(
                 o,
-                "- trial {} ({}, {}): `{}` read {:.0} raw at {:.2} s",
+                "- trial {} ({}, {}): `{}` read {:.0} raw at {:.2} s, pressed by {by} (partner {phase})",
                 t.index,
                 t.partner,
                 t.behaviour,
@@ -176,6 +183,13 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
                 t.max_force_raw,
                 t.max_force_t_s
             );
+        }
+        let _ = writeln!(
+            o,
+            "\n| pressed by | partner phase | trials |\n|---|---|---|"
+        );
+        for ((by, phase), n) in by_cause {
+            let _ = writeln!(o, "| {by} | {phase} | {n} |");
         }
     }
     let _ = writeln!(

@@ -134,6 +134,12 @@ pub struct TrialRecord {
     pub max_force_sensor: String,
     /// Time of that reading (s).
     pub max_force_t_s: f64,
+    /// What pressed that sensor then: a partner segment (`Torso`, `LeftHand`, …),
+    /// `other`, or `None` (nothing touched it: foam lag or the robot's own
+    /// deformation); see `sim::episode::PeakContact`.
+    pub max_force_pressed_by: Option<String>,
+    /// The partner's phase then (snake_case).
+    pub max_force_partner_phase: Option<String>,
     /// Largest reference force the model asked (raw).
     pub max_reference_raw: f64,
     /// Partner release cue → robot release (s).
@@ -348,6 +354,12 @@ pub fn run_trial(
         max_force_raw: v.max_force_raw,
         max_force_sensor,
         max_force_t_s,
+        max_force_pressed_by: out.summary.peak.as_ref().and_then(|p| p.pressed_by.clone()),
+        max_force_partner_phase: out
+            .summary
+            .peak
+            .as_ref()
+            .map(|p| p.partner_phase.as_str().to_string()),
         max_reference_raw: v.max_reference_raw,
         release_delay_s: v.release_delay_s,
         raise_delay_s: v.raise_delay_s,
