@@ -41,6 +41,16 @@ pub struct RetargetConfig {
     pub force_cap_raw: f64,
     /// Outward pad speed while a sensor is over the cap (m/s).
     pub cap_backoff_speed_m_per_s: f64,
+    /// Press-speed taper below the cap (raw counts): a channel presses at most at
+    /// `max_pad_speed_m_per_s` × (cap − the arm's largest channel reading) / this, so
+    /// the last counts to the cap are approached slowly. 0: off.
+    pub cap_taper_raw: f64,
+    /// While an arm is over the cap its joint targets stay within this of the
+    /// measured angles (rad): the motors' push, which grows with the lead (see
+    /// `max_motor_lead_rad`), drops at once instead of after the back-off has
+    /// unwound the whole lead. Negative: off (the lead unwinds at the back-off speed
+    /// only, as before this option).
+    pub cap_motor_lead_rad: f64,
     /// A chest or back pad over the cap makes both arms back off like an arm pad
     /// does. Off: the arms hold instead (no channel presses harder; one above its
     /// reference still loosens) — a torso pad is mostly loaded by the partner's own
@@ -72,11 +82,10 @@ pub struct RetargetConfig {
     /// When the hand check shortens an arm's step, keep the held-back part of the
     /// reference motion in a separate hand-hold component (unwound once the hands
     /// have room), so a reference that keeps closing the hands cannot freeze the
-    /// targets (see retarget/NOTES.md). Off by default: measured on paper-preset
-    /// datasets it gave the scripted operator 33/66 vs 28/66 online successes (seed
-    /// 2021) and the model 25/66 vs 23/66 (seed 2020), 19 vs 17 (seed 2021) — within
-    /// the noise — but the at-cap squeeze (`reliability_physics`) then saturates a pad
-    /// (255 raw vs 178 off) and the quick-preset "doing nothing" trial fails.
+    /// targets (see retarget/NOTES.md). On by default since the cap changes above
+    /// (`cap_taper_raw`, `cap_motor_lead_rad`): without it, online, the arms of a
+    /// closed embrace stayed frozen after the partner had left. Off: the old
+    /// behaviour.
     pub hand_hold_in_offsets: bool,
     /// Vertical embrace axis (x, y in the torso/world frame, m): where the partner's
     /// torso is expected. Before contact, each channel presses with its pads that
@@ -97,6 +106,8 @@ impl Default for RetargetConfig {
             dls_damping_m: 0.05,
             force_cap_raw: 160.0,
             cap_backoff_speed_m_per_s: 0.05,
+            cap_taper_raw: 40.0,
+            cap_motor_lead_rad: 0.02,
             torso_cap_backoff: true,
             release_speed_rad_per_s: 1.0,
             min_hand_distance_m: 0.02,
@@ -104,7 +115,7 @@ impl Default for RetargetConfig {
             embrace_axis_m: [0.4, 0.0],
             approach_towards_axis: false,
             hand_row_on_targets: false,
-            hand_hold_in_offsets: false,
+            hand_hold_in_offsets: true,
         }
     }
 }
@@ -169,6 +180,16 @@ impl RetargetConfig {
             ),
         )?;
         positive(self.cap_backoff_speed_m_per_s, "cap_backoff_speed_m_per_s")?;
+        check(
+            self.cap_taper_raw.is_finite() && self.cap_taper_raw >= 0.0,
+            "cap_taper_raw",
+            format!("must be finite and >= 0, got {}", self.cap_taper_raw),
+        )?;
+        check(
+            self.cap_motor_lead_rad.is_finite(),
+            "cap_motor_lead_rad",
+            format!("must be finite, got {}", self.cap_motor_lead_rad),
+        )?;
         positive(self.release_speed_rad_per_s, "release_speed_rad_per_s")?;
         check(
             self.min_hand_distance_m.is_finite() && self.min_hand_distance_m >= 0.0,
@@ -283,6 +304,20 @@ mod tests {
                     ..d.clone()
                 },
                 "cap_backoff_speed_m_per_s",
+            ),
+            (
+                RetargetConfig {
+                    cap_taper_raw: -1.0,
+                    ..d.clone()
+                },
+                "cap_taper_raw",
+            ),
+            (
+                RetargetConfig {
+                    cap_motor_lead_rad: f64::NAN,
+                    ..d.clone()
+                },
+                "cap_motor_lead_rad",
             ),
             (
                 RetargetConfig {

@@ -31,7 +31,9 @@
 //!    pushes the hands apart below the minimum.
 //! 4. Hard cap: if any pad of the arm, or any chest/back pad, reads above
 //!    `force_cap_raw`, every channel of the arm in contact backs off at
-//!    `cap_backoff_speed_m_per_s` and none presses, whatever the reference.
+//!    `cap_backoff_speed_m_per_s` and none presses, whatever the reference; the
+//!    arm's targets come to within `cap_motor_lead_rad` of the measured joints (the
+//!    motors' push drops at once) and its hand-hold component does not unwind.
 //! 5. Limits: offset steps are rate limited; the offset stops growing where the
 //!    target would leave the position limits or lead the measured joint angle by more
 //!    than `max_motor_lead_rad` (torque proxy; also the anti-windup); the targets are
@@ -443,6 +445,12 @@ impl Retargeter {
             }
         }
         let capped = body_capped || arm_capped[0] || arm_capped[1];
+        let arm_peak: [f64; 2] = std::array::from_fn(|arm| {
+            channel_force[4 * arm..4 * arm + 4]
+                .iter()
+                .copied()
+                .fold(0.0, f64::max)
+        });
 
         let poses = self.model.link_poses(&input.q)?;
         let axis = cfg.embrace_axis_m;
@@ -499,10 +507,18 @@ impl Retargeter {
                     -cfg.cap_backoff_speed_m_per_s
                 } else if contact {
                     // Holding on a torso over-cap: the force law may loosen, not press.
+                    // Within `cap_taper_raw` below the cap the press slows with the
+                    // margin left on the arm's most loaded channel (the foam's lag
+                    // lets a full-speed press overshoot the cap).
+                    let taper = if cfg.cap_taper_raw > 0.0 {
+                        ((cfg.force_cap_raw - arm_peak[arm]) / cfg.cap_taper_raw).clamp(0.0, 1.0)
+                    } else {
+                        1.0
+                    };
                     let press_max = if torso_hold {
                         0.0
                     } else {
-                        cfg.max_pad_speed_m_per_s
+                        cfg.max_pad_speed_m_per_s * taper
                     };
                     (cfg.admittance_gain_m_per_s_per_count * dead_band(r - m, db))
                         .clamp(-cfg.max_pad_speed_m_per_s, press_max)
@@ -621,7 +637,9 @@ impl Retargeter {
             for j in 0..6 {
                 let k = base + j;
                 let h = self.hand_hold[k];
-                if h == 0.0 {
+                // The cap overrides the reference: held-back reference motion does not
+                // unwind into a pad over the cap.
+                if h == 0.0 || arm_capped[arm] || torso_hold {
                     continue;
                 }
                 let r = input.reference_q[k];
@@ -689,6 +707,15 @@ impl Retargeter {
                     next = o.max(hi[j]);
                 } else if step < 0.0 && next < lo[j] {
                     next = o.min(lo[j]);
+                }
+                if arm_capped[arm] && cfg.cap_motor_lead_rad >= 0.0 {
+                    // Over the cap the motors stop pushing at once: the target comes
+                    // to within the cap lead of the measured angle (the hold does not
+                    // decay on a capped arm, so `decayed` is the one in the target).
+                    let qm = input.q[self.commanded[k]];
+                    let t = input.reference_q[k] + next + decayed[k];
+                    let lead = cfg.cap_motor_lead_rad;
+                    next += t.clamp(qm - lead, qm + lead) - t;
                 }
                 new_offset[k] = next;
             }

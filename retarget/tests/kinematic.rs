@@ -539,14 +539,16 @@ fn hand_hold_in_offsets_holds_back_a_reference_that_joins_the_hands() {
 
 #[test]
 fn without_hand_hold_the_targets_freeze_at_the_hand_check() {
-    // The default (`hand_hold_in_offsets` off): the hands are kept apart as well, but
-    // the offsets do not record the held-back reference, so the targets part from
-    // reference + offset and stop moving: every later step is the same violating one
-    // (the freeze retarget/NOTES.md describes).
+    // With `hand_hold_in_offsets` off (the default until the cap changes): the hands
+    // are kept apart as well, but the offsets do not record the held-back reference,
+    // so the targets part from reference + offset and stop moving: every later step
+    // is the same violating one (the freeze retarget/NOTES.md describes).
     let model = model();
-    assert!(!RetargetConfig::default().hand_hold_in_offsets);
-    let (mut ctl, inp, _, min_clearance) =
-        close_onto_joined_hands(&model, RetargetConfig::default());
+    let cfg = RetargetConfig {
+        hand_hold_in_offsets: false,
+        ..RetargetConfig::default()
+    };
+    let (mut ctl, inp, _, min_clearance) = close_onto_joined_hands(&model, cfg);
     println!("smallest hand clearance while closing {min_clearance:.3} m");
     assert!(min_clearance >= RetargetConfig::default().min_hand_distance_m - 1e-9);
     let a = ctl.tick(&inp).expect("tick");

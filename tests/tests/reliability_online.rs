@@ -217,11 +217,13 @@ fn faults_keep_the_filter_finite() {
 }
 
 /// Every fault preset: no true reading above the safety cap. KNOWN TO FAIL (see the
-/// issue-5 report): on this small protocol the largest true reading is 255 raw already
-/// without a fault (228–255 under every preset), a torso corner pad pressed by the
-/// partner's own embrace.
+/// issue-5 report): on this small protocol (a dataset of 8 demos, 5 kept) three
+/// presets pass the cap.
 #[test]
-#[ignore = "known failure: a true reading passes the 200 raw cap under every preset (255 raw without faults; 228-255 with), online filter process noise 1e-7"]
+#[ignore = "known failure (retargeter with hand hold and cap taper, online filter process noise \
+            1e-7): dead_back 204 raw, occlusion_1s 255, occlusion_3s 255; without a fault and \
+            under the other presets 80-157 raw. (Old retargeter: 255 raw without a fault, 228-255 \
+            with)"]
 fn every_fault_keeps_the_robot_under_the_safety_cap() {
     let rep = fault_report(&benchmarks::online::Faults::PRESETS);
     for f in &rep.faults {
