@@ -33,9 +33,12 @@
 //!
 //! `*_safety_and_release` tests assert the precondition, truthful infeasibility
 //! reports, release and saturation, and print the tracking figures; the others assert
-//! every oracle. The default controller has `hand_hold_in_offsets` off; `hand_hold`
-//! tests switch the opt-in on (see retarget/NOTES.md). Measured (at the commit that
-//! added this text; figures L / R):
+//! every oracle. `hand_hold` tests switch `hand_hold_in_offsets` on, which is now the
+//! default too (with the cap taper and the capped motor lead; the ignore reasons give
+//! the figures under those defaults: the closing reference is worse with them, 0.35 m
+//! hands 46 / 48 raw short, while the operator blend no longer freezes). The text
+//! below was measured with the earlier defaults (hand hold off, no cap taper; figures
+//! L / R):
 //!
 //! Open reference (`cylinder_*_m`, default controller, `#[ignore]`d): the pads head
 //! along their own normals from pads 0.15–0.55 m off the cylinder, so the hands sweep
@@ -550,19 +553,19 @@ fn cylinder_0_45_m_safety_and_release() {
 }
 
 #[test]
-#[ignore = "measured: hands and distal forearms never touch (49-50 raw short)"]
+#[ignore = "measured (defaults: hand hold on, cap taper): hands 49.6 / 49.4 raw off, distal forearms 49.5 / 49.5 raw off (left / right), none settles in 2 s; release 0.43 s; largest reading 4 raw"]
 fn cylinder_0_25_m() {
     check_all(0.25, &RetargetConfig::default(), Reference::Open);
 }
 
 #[test]
-#[ignore = "measured: hands never touch (50 raw short), distal forearms 40/30 raw short"]
+#[ignore = "measured (defaults: hand hold on, cap taper): hands 49.5 / 49.5 raw off, distal forearms 40.1 / 29.6 (in band after 3.40 s) raw off (left / right), none settles in 2 s; release 0.27 s; largest reading 58 raw"]
 fn cylinder_0_35_m() {
     check_all(0.35, &RetargetConfig::default(), Reference::Open);
 }
 
 #[test]
-#[ignore = "measured: hands 42/49 raw short, distal forearms 31/27 raw over"]
+#[ignore = "measured (defaults: hand hold on, cap taper): hands 42.2 / 49.4 raw off, distal forearms 30.6 / 27.4 raw off (left / right), none settles in 2 s; release 0.37 s; largest reading 134 raw"]
 fn cylinder_0_45_m() {
     check_all(0.45, &RetargetConfig::default(), Reference::Open);
 }
@@ -580,19 +583,19 @@ fn wrap_options() -> RetargetConfig {
 }
 
 #[test]
-#[ignore = "measured: hands 39/49 raw short, distal forearms 3.5 short / 78 raw over, none settles in 2 s"]
+#[ignore = "measured (defaults: hand hold on, cap taper): hands 47.9 / 49.4 raw off, distal forearms 34.7 / 24.6 raw off (left / right), none settles in 2 s; release 0.37 s; largest reading 184 raw"]
 fn cylinder_0_25_m_wrap_options() {
     check_all(0.25, &wrap_options(), Reference::Open);
 }
 
 #[test]
-#[ignore = "measured: hands 25/13 raw short, distal forearms 8/10 raw short, none settles in 2 s"]
+#[ignore = "measured (defaults: hand hold on, cap taper): hands 24.6 / 13.0 raw off, distal forearms 8.3 / 9.8 raw off (left / right), none settles in 2 s; release 0.37 s; largest reading 65 raw"]
 fn cylinder_0_35_m_wrap_options() {
     check_all(0.35, &wrap_options(), Reference::Open);
 }
 
 #[test]
-#[ignore = "measured: hands 19/24 raw short; distal forearms in band (4.8/1.8) only after 2.8/3.3 s"]
+#[ignore = "measured (defaults: hand hold on, cap taper): hands 19.1 / 24.2 raw off, distal forearms 4.8 (in band after 2.80 s) / 1.8 (in band after 3.33 s) raw off (left / right), none settles in 2 s; release 0.40 s; largest reading 56 raw"]
 fn cylinder_0_45_m_wrap_options() {
     check_all(0.45, &wrap_options(), Reference::Open);
 }
@@ -681,25 +684,25 @@ fn cylinder_0_35_m_closing_reference_safety_and_release() {
 }
 
 #[test]
-#[ignore = "measured: release 1.20 s (the forearms stay wedged until the opening reference leaves the cylinder)"]
+#[ignore = "measured (defaults: hand hold on, cap taper): release 1.10 s (limit 1 s); largest reading 166 raw"]
 fn cylinder_0_45_m_closing_reference_safety_and_release() {
     check_safety(0.45, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: hands 45/45 raw short (reported infeasible on 97/93 % of ticks), distal forearms 10/6 raw short"]
+#[ignore = "measured (defaults: hand hold on, cap taper): hands 44.8 / 44.3 raw off, distal forearms 21.4 / 32.4 raw off (left / right), none settles in 2 s; release 0.77 s; largest reading 37 raw"]
 fn cylinder_0_25_m_closing_reference() {
     check_all(0.25, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: hands 2.1/0.4 raw off but settle after 3.2 s (right) / never (left, ±20 raw swings); distal forearms 9.5 over / 0.6"]
+#[ignore = "measured (defaults: hand hold on, cap taper): hands 45.5 / 48.1 raw off, distal forearms 8.9 / 7.4 raw off (left / right), none settles in 2 s; release 0.77 s; largest reading 114 raw"]
 fn cylinder_0_35_m_closing_reference() {
     check_all(0.35, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: hands 46 short / 20 over, distal forearms 20 over / 11 short; release 1.20 s"]
+#[ignore = "measured (defaults: hand hold on, cap taper): hands 17.5 / 45.5 raw off, distal forearms 24.8 / 33.3 raw off (left / right), none settles in 2 s; release 1.10 s; largest reading 166 raw"]
 fn cylinder_0_45_m_closing_reference() {
     check_all(0.45, &RetargetConfig::default(), Reference::Closing);
 }
@@ -715,25 +718,25 @@ fn cylinder_0_35_m_closing_reference_hand_hold_safety_and_release() {
 }
 
 #[test]
-#[ignore = "measured: release 1.10 s"]
+#[ignore = "measured (defaults: hand hold on, cap taper): release 1.10 s (limit 1 s); largest reading 166 raw"]
 fn cylinder_0_45_m_closing_reference_hand_hold_safety_and_release() {
     check_safety(0.45, &hand_hold(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: nothing touches (49-50 raw short, reported infeasible on 100 % of ticks)"]
+#[ignore = "measured (defaults: hand hold on, cap taper): hands 49.6 / 49.4 raw off, distal forearms 49.5 / 49.5 raw off (left / right), none settles in 2 s; release 0.77 s; largest reading 3 raw"]
 fn cylinder_0_25_m_closing_reference_wrap_options() {
     check_all(0.25, &hand_hold_wrap(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: hands 49/50 raw short, distal forearms 48/42 raw short (max reading 205 raw)"]
+#[ignore = "measured (defaults: hand hold on, cap taper): hands 49.4 / 49.5 raw off, distal forearms 48.2 / 42.5 raw off (left / right), none settles in 2 s; release 0.67 s; largest reading 210 raw"]
 fn cylinder_0_35_m_closing_reference_wrap_options() {
     check_all(0.35, &hand_hold_wrap(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured: hands 49 short / 4 over, distal forearms 17 over / 49 short; release 1.30 s"]
+#[ignore = "measured (defaults: hand hold on, cap taper): hands 48.6 / 4.0 (in band after 3.43 s) raw off, distal forearms 17.4 (in band after 3.47 s) / 49.2 raw off (left / right), none settles in 2 s; release 1.30 s; largest reading 123 raw"]
 fn cylinder_0_45_m_closing_reference_wrap_options() {
     check_all(0.45, &hand_hold_wrap(), Reference::Closing);
 }
@@ -754,19 +757,19 @@ fn cylinder_0_45_m_operator_blend_hand_hold_safety_and_release() {
 }
 
 #[test]
-#[ignore = "measured: targets freeze at the hand check: nothing touches (46-50 raw short); release never (frozen posture reads up to 6 raw)"]
+#[ignore = "measured (defaults: hand hold on, cap taper): hands 35.2 / 41.5 raw off, distal forearms 5.7 / 49.5 raw off (left / right), none settles in 2 s; release 1.00 s; largest reading 187 raw"]
 fn cylinder_0_25_m_operator_blend() {
     check_all(0.25, &RetargetConfig::default(), Reference::OperatorBlend);
 }
 
 #[test]
-#[ignore = "measured: hands 22 short / 2.1 off (after 2.2 s), distal forearms 14 short / 6 over (after 3.4 s)"]
+#[ignore = "measured (defaults: hand hold on, cap taper): hands 34.2 / 20.2 raw off, distal forearms 34.5 / 13.5 raw off (left / right), none settles in 2 s; release 0.93 s; largest reading 116 raw"]
 fn cylinder_0_35_m_operator_blend() {
     check_all(0.35, &RetargetConfig::default(), Reference::OperatorBlend);
 }
 
 #[test]
-#[ignore = "measured: targets freeze at the hand check: nothing touches (46-50 raw short); release never (frozen posture reads up to 6 raw)"]
+#[ignore = "measured (defaults: hand hold on, cap taper): hands 17.1 / 43.3 raw off, distal forearms 49.3 / 49.6 raw off (left / right), none settles in 2 s; release 0.90 s; largest reading 37 raw"]
 fn cylinder_0_45_m_operator_blend() {
     check_all(0.45, &RetargetConfig::default(), Reference::OperatorBlend);
 }
