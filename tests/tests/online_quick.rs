@@ -270,6 +270,51 @@ fn no_trial_exceeds_the_safety_cap() {
     }
 }
 
+#[test]
+fn selected_trials_are_the_same_trials_as_in_the_full_run() {
+    let f = fixture();
+    let cfg = OnlineConfig {
+        long_hugs: 1,
+        short_hugs: 1,
+        edge_trials: 0,
+        ..f.cfg.clone()
+    };
+    let pool = benchmarks::jobs::pool(Some(2)).unwrap();
+    let run = |cfg: &OnlineConfig| {
+        online::run_online(
+            &f.data,
+            Some(f.trained.clone()),
+            f.partners[..1].to_vec(),
+            0,
+            cfg,
+            SEED,
+            &pool,
+            &Silent,
+        )
+    };
+    let full = run(&cfg).unwrap();
+    assert_eq!(full.result.trials.len(), 2);
+    let one = run(&OnlineConfig {
+        trials: vec![1],
+        ..cfg.clone()
+    })
+    .unwrap();
+    assert_eq!(one.result.trials.len(), 1);
+    assert_eq!(one.result.trials[0], full.result.trials[1]);
+    assert_eq!(one.result.success_rate.overall.trials, 1);
+    let err = run(&OnlineConfig {
+        trials: vec![2],
+        ..cfg
+    })
+    .err()
+    .expect("trial 2 does not exist")
+    .to_string();
+    assert!(
+        err.contains("online.trials") && err.contains("trial 2"),
+        "{err}"
+    );
+}
+
 /// online.json without its `timings` block (the only wall-clock fields).
 fn masked_json(out: &Path) -> String {
     let text = std::fs::read_to_string(out.join(online::ONLINE_JSON)).unwrap();

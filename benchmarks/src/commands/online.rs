@@ -53,6 +53,11 @@ pub struct Args {
     /// OUT/faults.md comparing the success rates
     #[arg(long, value_name = "NAME")]
     pub fault: Vec<String>,
+    /// Run only this trial index (repeatable; protocol trials first, then population):
+    /// each is the same trial as in the full run, for debugging one with --traces or
+    /// --record
+    #[arg(long = "trial", value_name = "N")]
+    pub trial: Vec<usize>,
 }
 
 /// The `(name, faults)` list of `--fault` (`all` expands to every preset).
@@ -93,6 +98,9 @@ pub fn config(args: &Args, common: &Common) -> anyhow::Result<OnlineConfig> {
     if args.record {
         cfg.record = true;
     }
+    cfg.trials.extend(&args.trial);
+    cfg.trials.sort_unstable();
+    cfg.trials.dedup();
     cfg.validate()?;
     Ok(cfg)
 }

@@ -222,6 +222,11 @@ pub struct OnlineConfig {
     /// Keep each trial's episode recording (`OUT/episodes/*.jsonl`, drawn by
     /// `hugbench render`); `hugbench online --record` sets it.
     pub record: bool,
+    /// Run only these trial indices (protocol first, then population; empty: all).
+    /// A trial's seed derives from its index, so each selected trial is the same as in
+    /// the full run; the rates count the selected trials only. `hugbench online
+    /// --trial N` adds to it.
+    pub trials: Vec<usize>,
 }
 
 impl Default for OnlineConfig {
@@ -245,6 +250,7 @@ impl Default for OnlineConfig {
             faults: super::Faults::default(),
             controller: "bip".into(),
             record: false,
+            trials: Vec::new(),
         }
     }
 }

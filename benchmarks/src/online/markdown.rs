@@ -87,6 +87,14 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
             f.dead, f.stuck, f.occlusions
         );
     }
+    if !r.config.trials.is_empty() {
+        let _ = writeln!(
+            o,
+            "**Selected trials only** (`trials` / `--trial`): {:?}. Each is the same trial as in the full \
+             run; the rates below count these trials only.\n",
+            r.config.trials
+        );
+    }
     let _ = writeln!(o, "## Success (paper protocol)\n");
     let _ = writeln!(o, "| | ours (objective criteria) | paper (subjective) |");
     let _ = writeln!(o, "|---|---|---|");

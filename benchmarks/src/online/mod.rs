@@ -145,11 +145,23 @@ pub fn run_online(
         episode: &episode,
         seed,
     };
-    let all: Vec<(&PlannedTrial, &OnlinePartner)> = proto_plan
+    let mut all: Vec<(&PlannedTrial, &OnlinePartner)> = proto_plan
         .iter()
         .map(|t| (t, &partners[t.partner]))
         .chain(pop_plan.iter().map(|t| (t, &pop_partners[t.partner])))
         .collect();
+    if !cfg.trials.is_empty() {
+        if let Some(&bad) = cfg.trials.iter().find(|&&i| i >= all.len()) {
+            return Err(Error::arg(
+                "online.trials",
+                format!(
+                    "trial {bad} does not exist: this run has trials 0..{}",
+                    all.len().saturating_sub(1)
+                ),
+            ));
+        }
+        all.retain(|(t, _)| cfg.trials.contains(&t.index));
+    }
     progress.started(all.len() as u64);
     let t1 = Instant::now();
     let runs: Vec<Result<TrialRun>> = pool.install(|| {
