@@ -302,13 +302,13 @@ fn selected_trials_are_the_same_trials_as_in_the_full_run() {
     assert_eq!(one.result.trials.len(), 1);
     assert_eq!(one.result.trials[0], full.result.trials[1]);
     assert_eq!(one.result.success_rate.overall.trials, 1);
-    let err = run(&OnlineConfig {
+    let err = match run(&OnlineConfig {
         trials: vec![2],
         ..cfg
-    })
-    .err()
-    .expect("trial 2 does not exist")
-    .to_string();
+    }) {
+        Ok(_) => panic!("trial 2 does not exist"),
+        Err(e) => e.to_string(),
+    };
     assert!(
         err.contains("online.trials") && err.contains("trial 2"),
         "{err}"
