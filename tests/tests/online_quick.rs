@@ -127,6 +127,22 @@ fn trial_with(behaviour: Behaviour, index: usize, cfg: &OnlineConfig) -> TrialRu
     run
 }
 
+/// The online protocol `cfg` against the seen partner only, on 2 threads.
+fn seen_partner_protocol(cfg: &OnlineConfig) -> benchmarks::error::Result<online::OnlineRun> {
+    let f = fixture();
+    let pool = benchmarks::jobs::pool(Some(2)).unwrap();
+    online::run_online(
+        &f.data,
+        Some(f.trained.clone()),
+        f.partners[..1].to_vec(),
+        0,
+        cfg,
+        SEED,
+        &pool,
+        &Silent,
+    )
+}
+
 fn cap() -> f64 {
     fixture().cfg.criteria.safety_cap_raw
 }
@@ -234,18 +250,7 @@ fn no_trial_exceeds_the_safety_cap() {
         edge_trials: 1,
         ..f.cfg.clone()
     };
-    let pool = benchmarks::jobs::pool(Some(2)).unwrap();
-    let run = online::run_online(
-        &f.data,
-        Some(f.trained.clone()),
-        f.partners[..1].to_vec(),
-        0,
-        &cfg,
-        SEED,
-        &pool,
-        &Silent,
-    )
-    .unwrap();
+    let run = seen_partner_protocol(&cfg).unwrap();
     for t in &run.result.trials {
         println!(
             "{} {}: largest {} raw ({} at {:.2} s, pressed by {:?}, partner {:?})",
@@ -279,19 +284,7 @@ fn selected_trials_are_the_same_trials_as_in_the_full_run() {
         edge_trials: 0,
         ..f.cfg.clone()
     };
-    let pool = benchmarks::jobs::pool(Some(2)).unwrap();
-    let run = |cfg: &OnlineConfig| {
-        online::run_online(
-            &f.data,
-            Some(f.trained.clone()),
-            f.partners[..1].to_vec(),
-            0,
-            cfg,
-            SEED,
-            &pool,
-            &Silent,
-        )
-    };
+    let run = seen_partner_protocol;
     let full = run(&cfg).unwrap();
     assert_eq!(full.result.trials.len(), 2);
     let one = run(&OnlineConfig {
@@ -432,18 +425,7 @@ fn the_scripted_operator_reference_run() {
         controller: "operator".into(),
         ..f.cfg.clone()
     };
-    let pool = benchmarks::jobs::pool(Some(2)).unwrap();
-    let run = online::run_online(
-        &f.data,
-        Some(f.trained.clone()),
-        f.partners[..1].to_vec(),
-        0,
-        &cfg,
-        SEED,
-        &pool,
-        &Silent,
-    )
-    .unwrap();
+    let run = seen_partner_protocol(&cfg).unwrap();
     for t in &run.result.trials {
         println!(
             "operator {} {}: success {} failed {:?}; {}",
