@@ -276,7 +276,7 @@ fn no_trial_exceeds_the_safety_cap() {
 }
 
 #[test]
-fn selected_trials_are_the_same_trials_as_in_the_full_run() {
+fn selected_and_repeated_trials_are_the_same_trials_as_in_the_full_run() {
     let f = fixture();
     let cfg = OnlineConfig {
         long_hugs: 1,
@@ -295,6 +295,22 @@ fn selected_trials_are_the_same_trials_as_in_the_full_run() {
     assert_eq!(one.result.trials.len(), 1);
     assert_eq!(one.result.trials[0], full.result.trials[1]);
     assert_eq!(one.result.success_rate.overall.trials, 1);
+    // Repeats: the first repeat is the single run, the second has new seeds (the
+    // selection reaches into it).
+    let rep = seen_partner_protocol(&OnlineConfig {
+        repeats: 2,
+        trials: vec![0, 2],
+        ..cfg.clone()
+    })
+    .unwrap();
+    assert_eq!(rep.result.trials.len(), 2);
+    assert_eq!(rep.result.trials[0], full.result.trials[0]);
+    let second = &rep.result.trials[1];
+    assert_eq!(
+        (second.index, &second.behaviour),
+        (2, &full.result.trials[0].behaviour)
+    );
+    assert_ne!(second.seed, full.result.trials[0].seed);
     let err = match run(&OnlineConfig {
         trials: vec![2],
         ..cfg

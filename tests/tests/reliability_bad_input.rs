@@ -480,6 +480,7 @@ fn config_files_with_unknown_keys_or_invalid_values() {
             "[online.criteria]\nsafety_cap_raw = nan\n",
             "safety_cap_raw",
         ),
+        ("online_repeats.toml", "[online]\nrepeats = 0\n", "repeats"),
     ] {
         let p = dir.path().join(name);
         std::fs::write(&p, text).unwrap();

@@ -53,6 +53,10 @@ pub struct Args {
     /// OUT/faults.md comparing the success rates
     #[arg(long, value_name = "NAME")]
     pub fault: Vec<String>,
+    /// Run the protocol this many times over (new trial seeds, same model and
+    /// partners) for tighter intervals [default: 1]
+    #[arg(long, value_name = "K")]
+    pub repeats: Option<usize>,
     /// Run only this trial index (repeatable; protocol trials first, then population):
     /// each is the same trial as in the full run, for debugging one with --traces or
     /// --record
@@ -97,6 +101,9 @@ pub fn config(args: &Args, common: &Common) -> anyhow::Result<OnlineConfig> {
     }
     if args.record {
         cfg.record = true;
+    }
+    if let Some(k) = args.repeats {
+        cfg.repeats = k;
     }
     cfg.trials.extend(&args.trial);
     cfg.trials.sort_unstable();

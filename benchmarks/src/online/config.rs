@@ -199,6 +199,9 @@ pub struct OnlineConfig {
     pub edge_trials: usize,
     /// Novel partners in the paper protocol (paper: 2).
     pub novel_partners: usize,
+    /// The protocol runs this many times over (new trial seeds each time, same model
+    /// and partners), for tighter intervals on the rates; 1 = the paper's 66 trials.
+    pub repeats: usize,
     /// The controller reports itself finished once its phase estimate reaches this.
     pub finish_phase: f64,
     /// Episode settings (physics, sensors, camera, retargeting, start pose). `None`:
@@ -242,6 +245,7 @@ impl Default for OnlineConfig {
             short_hugs: 6,
             edge_trials: 2,
             novel_partners: 2,
+            repeats: 1,
             finish_phase: 0.97,
             episode: None,
             max_duration_s: 30.0,
@@ -286,6 +290,12 @@ impl OnlineConfig {
         }
         check("lookahead", self.lookahead, 0.0, 1.0)?;
         check("finish_phase", self.finish_phase, 0.0, 1.0)?;
+        if !(1..=100).contains(&self.repeats) {
+            return Err(bad(
+                "repeats",
+                format!("must be in 1..=100, got {}", self.repeats),
+            ));
+        }
         if self.long_hugs + self.short_hugs + self.edge_trials == 0 {
             return Err(bad("long_hugs", "the protocol has no trials".into()));
         }

@@ -87,6 +87,14 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
             f.dead, f.stuck, f.occlusions
         );
     }
+    if r.config.repeats > 1 {
+        let _ = writeln!(
+            o,
+            "**The protocol ran {} times over** (`repeats`): new trial seeds each time, the same model and \
+             partners; the rates pool every repeat.\n",
+            r.config.repeats
+        );
+    }
     if !r.config.trials.is_empty() {
         let _ = writeln!(
             o,

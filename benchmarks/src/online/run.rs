@@ -45,10 +45,12 @@ pub struct PlannedTrial {
     pub behaviour: Behaviour,
 }
 
-/// The paper protocol per partner: long hugs, short hugs, then each edge case.
+/// The paper protocol per partner: long hugs, short hugs, then each edge case; the
+/// whole list `cfg.repeats` times (repeat-major, so the first repeat keeps the indices,
+/// and hence the seeds, of a single run).
 pub fn protocol_trials(cfg: &OnlineConfig, partners: usize) -> Vec<PlannedTrial> {
     let mut out = Vec::new();
-    for p in 0..partners {
+    for p in (0..cfg.repeats.max(1)).flat_map(|_| 0..partners) {
         let mut add = |b: Behaviour, n: usize| {
             for _ in 0..n {
                 out.push(PlannedTrial {
