@@ -445,12 +445,6 @@ impl Retargeter {
             }
         }
         let capped = body_capped || arm_capped[0] || arm_capped[1];
-        let arm_peak: [f64; 2] = std::array::from_fn(|arm| {
-            channel_force[4 * arm..4 * arm + 4]
-                .iter()
-                .copied()
-                .fold(0.0, f64::max)
-        });
 
         let poses = self.model.link_poses(&input.q)?;
         let axis = cfg.embrace_axis_m;
@@ -492,6 +486,22 @@ impl Retargeter {
             let mut any_wants = false;
             let mut any_contact = false;
             let mut jacobians: Vec<(usize, LinkJacobian)> = Vec::new();
+            // Press speed limit of this arm's channels in contact. Holding on a torso
+            // over-cap: the force law may loosen, not press. Within `cap_taper_raw`
+            // below the cap the press slows with the margin left on the arm's most
+            // loaded channel (the foam's lag lets a full-speed press overshoot the cap).
+            let press_max = if torso_hold {
+                0.0
+            } else if cfg.cap_taper_raw > 0.0 {
+                let peak = channel_force[4 * arm..4 * arm + 4]
+                    .iter()
+                    .copied()
+                    .fold(0.0, f64::max);
+                cfg.max_pad_speed_m_per_s
+                    * ((cfg.force_cap_raw - peak) / cfg.cap_taper_raw).clamp(0.0, 1.0)
+            } else {
+                cfg.max_pad_speed_m_per_s
+            };
             for i in 0..4 {
                 let c = 4 * arm + i;
                 let r = input.reference_force[c];
@@ -506,20 +516,6 @@ impl Retargeter {
                     }
                     -cfg.cap_backoff_speed_m_per_s
                 } else if contact {
-                    // Holding on a torso over-cap: the force law may loosen, not press.
-                    // Within `cap_taper_raw` below the cap the press slows with the
-                    // margin left on the arm's most loaded channel (the foam's lag
-                    // lets a full-speed press overshoot the cap).
-                    let taper = if cfg.cap_taper_raw > 0.0 {
-                        ((cfg.force_cap_raw - arm_peak[arm]) / cfg.cap_taper_raw).clamp(0.0, 1.0)
-                    } else {
-                        1.0
-                    };
-                    let press_max = if torso_hold {
-                        0.0
-                    } else {
-                        cfg.max_pad_speed_m_per_s * taper
-                    };
                     (cfg.admittance_gain_m_per_s_per_count * dead_band(r - m, db))
                         .clamp(-cfg.max_pad_speed_m_per_s, press_max)
                 } else if wants && !torso_hold {

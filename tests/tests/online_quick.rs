@@ -284,10 +284,9 @@ fn selected_and_repeated_trials_are_the_same_trials_as_in_the_full_run() {
         edge_trials: 0,
         ..f.cfg.clone()
     };
-    let run = seen_partner_protocol;
-    let full = run(&cfg).unwrap();
+    let full = seen_partner_protocol(&cfg).unwrap();
     assert_eq!(full.result.trials.len(), 2);
-    let one = run(&OnlineConfig {
+    let one = seen_partner_protocol(&OnlineConfig {
         trials: vec![1],
         ..cfg.clone()
     })
@@ -311,7 +310,7 @@ fn selected_and_repeated_trials_are_the_same_trials_as_in_the_full_run() {
         (2, &full.result.trials[0].behaviour)
     );
     assert_ne!(second.seed, full.result.trials[0].seed);
-    let err = match run(&OnlineConfig {
+    let err = match seen_partner_protocol(&OnlineConfig {
         trials: vec![2],
         ..cfg
     }) {

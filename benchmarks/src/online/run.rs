@@ -333,16 +333,17 @@ pub fn run_trial(
         &out.sensors,
         ctx.episode.retarget.dead_band_raw,
     );
-    let (mut max_force_sensor, mut max_force_t_s, mut best) = (String::new(), 0.0, 0u8);
-    for (i, raw) in out.sensors.iter().enumerate() {
-        for (k, &v) in raw.iter().enumerate() {
-            if v > best || max_force_sensor.is_empty() {
-                best = v;
-                max_force_sensor = ctx.robot.sensors()[k].name.clone();
-                max_force_t_s = signals.t_s.get(i).copied().unwrap_or(0.0);
-            }
-        }
-    }
+    // The episode's peak (first frame of the largest true reading); with every reading
+    // 0, the first sensor at the first frame.
+    let peak = out.summary.peak.as_ref();
+    let (max_force_sensor, max_force_t_s) = match peak {
+        Some(p) => (p.sensor.clone(), p.t_s),
+        None if !out.sensors.is_empty() => (
+            ctx.robot.sensors()[0].name.clone(),
+            signals.t_s.first().copied().unwrap_or(0.0),
+        ),
+        None => (String::new(), 0.0),
+    };
     let record = TrialRecord {
         index: plan.index,
         set: plan.set,
@@ -356,12 +357,8 @@ pub fn run_trial(
         max_force_raw: v.max_force_raw,
         max_force_sensor,
         max_force_t_s,
-        max_force_pressed_by: out.summary.peak.as_ref().and_then(|p| p.pressed_by.clone()),
-        max_force_partner_phase: out
-            .summary
-            .peak
-            .as_ref()
-            .map(|p| p.partner_phase.as_str().to_string()),
+        max_force_pressed_by: peak.and_then(|p| p.pressed_by.clone()),
+        max_force_partner_phase: peak.map(|p| p.partner_phase.as_str().to_string()),
         max_reference_raw: v.max_reference_raw,
         release_delay_s: v.release_delay_s,
         raise_delay_s: v.raise_delay_s,
