@@ -32,7 +32,7 @@ pub struct CriteriaConfig {
     /// (raw).
     pub release_force_raw: f64,
     /// Released: the hands have moved at least this far apart from their closest
-    /// approach during the embrace (m) — the arms are opening.
+    /// approach since the first both-arm contact (m) — the arms are opening.
     pub release_opening_m: f64,
     /// Largest accepted delay from the partner's release cue to the robot's release (s).
     pub max_release_delay_s: f64,

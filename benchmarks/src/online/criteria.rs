@@ -256,6 +256,32 @@ impl Signals {
     }
 }
 
+/// The first frame at or after the partner's release cue `cue` (s) and after the
+/// robot's first both-arm contact (frame `first_both`) with both arms unloaded, no force
+/// asked, and the hands `release_opening_m` further apart than at their closest since
+/// that contact. The closest approach is a running minimum from the first contact, so
+/// an embrace that begins only after the cue (a robot late to close) is judged on its
+/// own opening rather than never released, and one that closes further after the cue
+/// must open from its tightest point.
+fn first_release(
+    cfg: &CriteriaConfig,
+    sig: &Signals,
+    cue: f64,
+    first_both: usize,
+) -> Option<usize> {
+    let mut closest = f64::INFINITY;
+    (first_both..sig.frames()).find(|&i| {
+        let d = sig.hand_distance[i];
+        let opened = d >= closest + cfg.release_opening_m;
+        closest = closest.min(d);
+        sig.t_s[i] >= cue
+            && sig.arm_force[i][0] < cfg.release_force_raw
+            && sig.arm_force[i][1] < cfg.release_force_raw
+            && sig.max_reference[i] <= cfg.release_force_raw
+            && opened
+    })
+}
+
 fn median(mut v: Vec<f64>) -> Option<f64> {
     if v.is_empty() {
         return None;
@@ -592,33 +618,23 @@ fn standard(
             comfort_ok,
         ),
     );
-    // Release: first frame after the partner's cue with both arms unloaded, no force
-    // asked, and the hands opened from their closest approach during the embrace.
-    let first_both = (0..sig.frames()).find(|&i| contact(i)).map(|i| sig.t_s[i]);
+    // Release: see `first_release`.
+    let first_both = (0..sig.frames()).find(|&i| contact(i));
     let release_cue = truth.release_start_s;
     let mut release_delay = None;
     let mut released_at = None;
     if let (Some(cue), Some(fb)) = (release_cue, first_both) {
-        let closest = sig
-            .window(fb, cue + dt)
-            .map(|i| sig.hand_distance[i])
-            .fold(f64::INFINITY, f64::min);
-        released_at = (0..sig.frames()).find(|&i| {
-            sig.t_s[i] >= cue
-                && sig.arm_force[i][0] < cfg.release_force_raw
-                && sig.arm_force[i][1] < cfg.release_force_raw
-                && sig.max_reference[i] <= cfg.release_force_raw
-                && sig.hand_distance[i] >= closest + cfg.release_opening_m
-        });
+        released_at = first_release(cfg, sig, cue, fb);
         release_delay = released_at.map(|i| sig.t_s[i] - cue);
     }
+    let first_both = first_both.map(|i| sig.t_s[i]);
     c.insert(
         "release".into(),
         crit(
             release_delay,
             "s",
             format!(
-                "arms < {} raw, force asked <= {} raw and hands {} m further apart than at their closest, within {} s of the partner's release",
+                "arms < {} raw, force asked <= {} raw and hands {} m further apart than at their closest since both arms touched, within {} s of the partner's release",
                 cfg.release_force_raw, cfg.release_force_raw, cfg.release_opening_m, cfg.max_release_delay_s
             ),
             release_delay.is_some_and(|d| d <= cfg.max_release_delay_s),
@@ -666,4 +682,80 @@ fn standard(
 
 fn fmt_opt(v: Option<f64>) -> String {
     v.map_or("none".into(), |v| format!("{v:.2}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A trial of `n` frames: both arms loaded on `[contact_from, contact_to)`, no force
+    /// asked, hand distance from `hands(i)`.
+    fn signals(n: usize, contact: std::ops::Range<usize>, hands: impl Fn(usize) -> f64) -> Signals {
+        let dt = sim::conventions::SAMPLE_DT;
+        Signals {
+            t_s: (0..n).map(|i| i as f64 * dt).collect(),
+            raise: vec![[1.0; 2]; n],
+            closure: vec![[0.5; 2]; n],
+            arm_force: (0..n)
+                .map(|i| {
+                    if contact.contains(&i) {
+                        [20.0; 2]
+                    } else {
+                        [1.0; 2]
+                    }
+                })
+                .collect(),
+            max_sensor: vec![20.0; n],
+            max_reference: vec![0.0; n],
+            hand_distance: (0..n).map(hands).collect(),
+            rest_deviation: vec![0.0; n],
+            nonfinite: vec![false; n],
+        }
+    }
+
+    fn frame_time(i: usize) -> f64 {
+        i as f64 * sim::conventions::SAMPLE_DT
+    }
+
+    #[test]
+    fn an_embrace_that_begins_after_the_cue_is_released_when_it_opens() {
+        let cfg = CriteriaConfig::default();
+        // Cue at frame 30; both arms loaded from frame 40 to 60; hands 0.35 m apart
+        // until frame 70, then 0.60 m.
+        let sig = signals(120, 40..60, |i| if i < 70 { 0.35 } else { 0.60 });
+        let fb = (0..120).find(|&i| sig.arm_force[i][0] >= 10.0).unwrap();
+        assert_eq!(fb, 40);
+        let r = first_release(&cfg, &sig, frame_time(30), fb);
+        assert_eq!(
+            r,
+            Some(70),
+            "released where the hands open, after the late contact"
+        );
+    }
+
+    #[test]
+    fn unloaded_arms_that_have_not_opened_are_not_released() {
+        let cfg = CriteriaConfig::default();
+        // Contact 10..40, cue at frame 30, hands stay at 0.35 m then open by only 5 cm.
+        let sig = signals(120, 10..40, |i| if i < 60 { 0.35 } else { 0.40 });
+        assert_eq!(first_release(&cfg, &sig, frame_time(30), 10), None);
+        // Opening by the full release distance from the closest approach releases.
+        let sig = signals(120, 10..40, |i| match i {
+            0..50 => 0.35,
+            50..80 => 0.30,
+            _ => 0.41,
+        });
+        assert_eq!(first_release(&cfg, &sig, frame_time(30), 10), Some(80));
+    }
+
+    #[test]
+    fn a_release_before_the_cue_counts_only_from_the_cue() {
+        let cfg = CriteriaConfig::default();
+        // The robot lets go and opens at frame 40; the partner's cue comes at frame 90.
+        let sig = signals(150, 10..40, |i| if i < 40 { 0.35 } else { 0.80 });
+        assert_eq!(first_release(&cfg, &sig, frame_time(90), 10), Some(90));
+        // Still loaded after the cue: no release until the arms are unloaded.
+        let sig = signals(150, 10..100, |i| if i < 40 { 0.35 } else { 0.80 });
+        assert_eq!(first_release(&cfg, &sig, frame_time(90), 10), Some(100));
+    }
 }
