@@ -389,6 +389,10 @@ pub struct EpisodeOutput {
     pub joints: Vec<[f64; 12]>,
     /// 8 controller reference forces (raw) per frame.
     pub operator: Vec<[f64; 8]>,
+    /// Per frame and channel, the reference force the retargeter could not realise
+    /// (`retarget::TickOutput::infeasible`: reference − measured channel force while a
+    /// limit stopped the press; 0 otherwise), raw counts. Not stored in datasets.
+    pub infeasible: Vec<[f64; 8]>,
     /// Ground-truth events.
     pub events: EpisodeEvents,
     /// Summary statistics.
@@ -482,6 +486,7 @@ pub fn run_with_controller<C: Controller + ?Sized>(
         sensors: Vec::new(),
         joints: Vec::new(),
         operator: Vec::new(),
+        infeasible: Vec::new(),
         events: EpisodeEvents::default(),
         summary: EpisodeSummary {
             frames: 0,
@@ -551,6 +556,7 @@ pub fn run_with_controller<C: Controller + ?Sized>(
         out.sensors.push(raw);
         out.joints.push(tick.targets);
         out.operator.push(cmd.reference_force);
+        out.infeasible.push(tick.infeasible);
         let s = &mut out.summary;
         let mut any = false;
         for (i, &r) in raw.iter().enumerate() {

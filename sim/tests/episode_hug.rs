@@ -91,6 +91,7 @@ fn standard_hug_end_to_end() {
     let first = ev.first_contact_s.expect("contact");
     assert!(first >= ev.partner.walk_start_s.unwrap_or(0.0));
     check_peak(&m, &out);
+    check_infeasible(&m, &out);
     let peak = s.peak.as_ref().expect("a peak");
     let by = peak
         .pressed_by
@@ -109,6 +110,38 @@ const SEGMENTS: [&str; 8] = [
     "LeftForearm",
     "LeftHand",
 ];
+
+/// The recorded infeasible force is, per frame and channel, either 0 or the whole
+/// shortfall of the channel's largest pad reading below its reference (as the
+/// retargeter reports it), and never set without a shortfall beyond the dead band.
+fn check_infeasible(m: &RobotModel, out: &EpisodeOutput) {
+    assert_eq!(out.infeasible.len(), out.frames());
+    let db = cfg().retarget.dead_band_raw;
+    let mut reported = 0;
+    for (k, inf) in out.infeasible.iter().enumerate() {
+        for (c, ch) in Channel::ALL.iter().enumerate() {
+            let measured = m
+                .channel_sensors(*ch)
+                .iter()
+                .map(|&i| f64::from(out.sensors[k][i]))
+                .fold(0.0, f64::max);
+            let shortfall = out.operator[k][c] - measured;
+            if inf[c] != 0.0 {
+                reported += 1;
+                assert!(
+                    shortfall > db,
+                    "frame {k} channel {c}: {} with shortfall {shortfall}",
+                    inf[c]
+                );
+                assert!((inf[c] - shortfall).abs() < 1e-9, "frame {k} channel {c}");
+            }
+        }
+    }
+    println!(
+        "infeasible reported on {reported} frame-channels of {}",
+        8 * out.frames()
+    );
+}
 
 /// The summary's peak is the first frame at which the episode's largest reading was
 /// reached, on the sensor it names, with the partner phase recorded at that frame.

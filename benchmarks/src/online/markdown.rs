@@ -280,14 +280,21 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
     let _ = writeln!(o, "{}.\n", g.definition);
     let _ = writeln!(
         o,
-        "| arm | frames with demand | inferred (raw) | realised (raw) | gap (raw) | mean abs gap (raw) |"
+        "| arm | frames with demand | inferred (raw) | realised (raw) | gap (raw) | mean abs gap (raw) | reported infeasible (raw) | frames reported infeasible |"
     );
-    let _ = writeln!(o, "|---|---|---|---|---|---|");
+    let _ = writeln!(o, "|---|---|---|---|---|---|---|---|");
     for (name, a) in ["left", "right"].iter().zip(&g.arms) {
         let _ = writeln!(
             o,
-            "| {name} | {} | {:.1} | {:.1} | {:+.1} | {:.1} |",
-            a.frames, a.inferred_raw, a.realised_raw, a.gap_raw, a.abs_gap_raw
+            "| {name} | {} | {:.1} | {:.1} | {:+.1} | {:.1} | {:.1} | {} ({:.0} %) |",
+            a.frames,
+            a.inferred_raw,
+            a.realised_raw,
+            a.gap_raw,
+            a.abs_gap_raw,
+            a.infeasible_raw,
+            a.infeasible_frames,
+            100.0 * a.infeasible_frames as f64 / a.frames.max(1) as f64
         );
     }
     if let (Some(i), Some(fg)) = (g.figure_trial, g.figure_gap) {

@@ -243,8 +243,10 @@ pub fn write_traces(run: &OnlineRun, out: &Path) -> Result<Vec<PathBuf>> {
         for k in 0..12 {
             let _ = write!(s, ",ref_q{k}");
         }
-        for c in robots::Channel::ALL {
-            let _ = write!(s, ",ref_{}", c.name());
+        for prefix in ["ref", "real", "infeasible"] {
+            for c in robots::Channel::ALL {
+                let _ = write!(s, ",{prefix}_{}", c.name());
+            }
         }
         s.push_str(",raise_l,raise_r,closure_l,closure_r,arm_force_l,arm_force_r,max_sensor,hand_distance_m\n");
         let g = &r.signals;
@@ -257,6 +259,14 @@ pub fn write_traces(run: &OnlineRun, out: &Path) -> Result<Vec<PathBuf>> {
             );
             for v in t.q.iter().chain(&t.reference_q).chain(&t.reference_force) {
                 let _ = write!(s, ",{v}");
+            }
+            for c in 0..8 {
+                let real = r.channel_force.get(i).map_or(f64::NAN, |f| f[c]);
+                let _ = write!(s, ",{real}");
+            }
+            for c in 0..8 {
+                let inf = r.infeasible.get(i).map_or(f64::NAN, |f| f[c]);
+                let _ = write!(s, ",{inf}");
             }
             if i < g.t_s.len() {
                 let _ = write!(

@@ -106,6 +106,14 @@ pub struct ArmGap {
     pub gap_raw: f64,
     /// Mean |inferred − realised| (raw).
     pub abs_gap_raw: f64,
+    /// Mean over the same frames of the force the retargeter itself reported it could
+    /// not realise (mean over the arm's 4 channels of `retarget::TickOutput::infeasible`,
+    /// raw): the part of the gap a limit, the cap or the torso hold stopped.
+    #[serde(default)]
+    pub infeasible_raw: f64,
+    /// Frames among `frames` in which any of the arm's channels was reported infeasible.
+    #[serde(default)]
+    pub infeasible_frames: usize,
 }
 
 /// The per-trial record written to `online.json`.
@@ -186,6 +194,11 @@ pub struct TrialRun {
     pub signals: Signals,
     /// Raw sensor readings per frame.
     pub sensors: Vec<[u8; robots::SENSOR_COUNT]>,
+    /// Measured channel forces per frame (largest reading of each channel's pads, raw).
+    pub channel_force: Vec<[f64; 8]>,
+    /// Reference force the retargeter reported it could not realise, per frame and
+    /// channel (raw; see [`sim::episode::EpisodeOutput::infeasible`]).
+    pub infeasible: Vec<[f64; 8]>,
     /// Partner's right-shoulder image y (pixels, NaN when missed) per frame: the
     /// distance cue of the paper's Fig. 7.
     pub shoulder_px: Vec<f64>,
@@ -208,26 +221,29 @@ pub struct TrialContext<'a> {
     pub seed: u64,
 }
 
+/// Largest raw reading of channel `c`'s pads (what the retargeter matches).
+fn channel_reading(geo: &Geometry, raw: &[u8; robots::SENSOR_COUNT], c: usize) -> f64 {
+    geo.channel_pads(c)
+        .iter()
+        .map(|&p| f64::from(raw[p]))
+        .fold(0.0, f64::max)
+}
+
 fn arm_gaps(
     geo: &Geometry,
     ticks: &[Tick],
-    sensors: &[[u8; robots::SENSOR_COUNT]],
+    out: &sim::episode::EpisodeOutput,
     dead_band: f64,
 ) -> [ArmGap; 2] {
     std::array::from_fn(|a| {
         let mut g = ArmGap::default();
-        for (tick, raw) in ticks.iter().zip(sensors) {
+        for ((tick, raw), inf) in ticks.iter().zip(&out.sensors).zip(&out.infeasible) {
             let inferred: f64 = (0..4).map(|k| tick.reference_force[4 * a + k]).sum::<f64>() / 4.0;
             if inferred <= dead_band {
                 continue;
             }
             let realised: f64 = (0..4)
-                .map(|k| {
-                    geo.channel_pads(4 * a + k)
-                        .iter()
-                        .map(|&p| f64::from(raw[p]))
-                        .fold(0.0, f64::max)
-                })
+                .map(|k| channel_reading(geo, raw, 4 * a + k))
                 .sum::<f64>()
                 / 4.0;
             g.frames += 1;
@@ -235,6 +251,9 @@ fn arm_gaps(
             g.realised_raw += realised;
             g.gap_raw += inferred - realised;
             g.abs_gap_raw += (inferred - realised).abs();
+            let arm_inf = &inf[4 * a..4 * a + 4];
+            g.infeasible_raw += arm_inf.iter().sum::<f64>() / 4.0;
+            g.infeasible_frames += usize::from(arm_inf.iter().any(|&v| v > 0.0));
         }
         if g.frames > 0 {
             let n = g.frames as f64;
@@ -242,6 +261,7 @@ fn arm_gaps(
             g.realised_raw /= n;
             g.gap_raw /= n;
             g.abs_gap_raw /= n;
+            g.infeasible_raw /= n;
         }
         g
     })
@@ -330,7 +350,7 @@ pub fn run_trial(
     let force_gap = arm_gaps(
         ctx.geometry,
         &ticks,
-        &out.sensors,
+        &out,
         ctx.episode.retarget.dead_band_raw,
     );
     // The episode's peak (first frame of the largest true reading); with every reading
@@ -407,10 +427,17 @@ pub fn run_trial(
         }
         None => None,
     };
+    let channel_force = out
+        .sensors
+        .iter()
+        .map(|raw| std::array::from_fn(|c| channel_reading(ctx.geometry, raw, c)))
+        .collect();
     Ok(TrialRun {
         record,
         ticks,
         signals,
+        channel_force,
+        infeasible: out.infeasible,
         sensors: out.sensors,
         shoulder_px,
         truth,

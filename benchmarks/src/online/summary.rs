@@ -270,6 +270,8 @@ fn force_gap(protocol: &[TrialRun], back: &[usize]) -> ForceGap {
             g.realised_raw += t.realised_raw * n;
             g.gap_raw += t.gap_raw * n;
             g.abs_gap_raw += t.abs_gap_raw * n;
+            g.infeasible_raw += t.infeasible_raw * n;
+            g.infeasible_frames += t.infeasible_frames;
         }
     }
     for g in arms.iter_mut() {
@@ -279,13 +281,18 @@ fn force_gap(protocol: &[TrialRun], back: &[usize]) -> ForceGap {
             g.realised_raw /= n;
             g.gap_raw /= n;
             g.abs_gap_raw /= n;
+            g.infeasible_raw /= n;
         }
     }
     let fig = figure9_trial(protocol, back);
     ForceGap {
         definition: "per arm, over frames where the mean reference force of the arm's 4 channels exceeds the \
                      retargeter's dead band: inferred = that mean reference, realised = mean over the 4 channels \
-                     of the largest pad reading of each channel (raw counts); gap = inferred − realised"
+                     of the largest pad reading of each channel (raw counts); gap = inferred − realised; \
+                     infeasible = the mean force the retargeter reported it could not realise (after the joint, \
+                     speed and torque limits, the hand clearance and the task priorities the pad pressed at less \
+                     than half the commanded speed, or the force cap or torso hold stopped it), and the frames in \
+                     which it reported any"
             .into(),
         arms,
         figure_trial: fig.map(|i| protocol[i].record.index),
