@@ -84,3 +84,124 @@ fn placeholders_exit_2_and_bad_parameters_exit_1() {
     assert_eq!(exit_code(&err), 1);
     assert!(err.to_string().contains("outside [2, 100]"), "{err}");
 }
+
+fn json(p: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(p).unwrap()).unwrap()
+}
+
+/// `--job online` with a `data_seed` axis: each point generates (once) and trains on the
+/// dataset of its seed; a point's result is what `hugbench online` reports on that
+/// dataset with the same settings; `pooled.json` sums a setting's replicates; a rerun
+/// reuses everything; conflicting or non-online parameters are refused.
+#[test]
+fn online_sweep_points_equal_online_runs_on_their_datasets() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("c.toml");
+    // Two trials per point (a long hug and doing nothing, seen partner) keep it short.
+    std::fs::write(&cfg, "[online]\ntrials = [0, 12]\n").unwrap();
+    let out = dir.path().join("sweep");
+    let sweep = |extra: &[&str]| {
+        let mut a: Vec<String> = [
+            "hugbench",
+            "-q",
+            "--jobs",
+            "2",
+            "--config",
+            &s(&cfg),
+            "sweep",
+            "--job",
+            "online",
+            "--preset",
+            "quick",
+            "--param",
+            "data_seed=1,2",
+            "--param",
+            "look_ahead=0.05",
+        ]
+        .iter()
+        .map(|x| x.to_string())
+        .collect();
+        a.extend(extra.iter().map(|x| x.to_string()));
+        run_args(a)
+    };
+    sweep(&["--out", &s(&out)]).unwrap();
+    let data1 = out.join("datasets").join("quick_seed1");
+    let manifest = json(&data1.join("manifest.json"));
+    assert_eq!(manifest["seed"], 1);
+    assert_eq!(manifest["preset"], "quick");
+
+    let single = dir.path().join("single");
+    run_args([
+        "hugbench",
+        "-q",
+        "--config",
+        &s(&cfg),
+        "online",
+        "--data",
+        &s(&data1),
+        "--out",
+        &s(&single),
+        "--lookahead",
+        "0.05",
+    ])
+    .unwrap();
+    let online = json(&single.join("online.json"));
+    let point = json(&out.join("points").join("0.json"));
+    assert_eq!(point["params"]["data_seed"], 1);
+    let r = &point["result"];
+    let o = &online["success_rate"]["overall"];
+    assert_eq!(r["overall"]["successes"], o["successes"]);
+    assert_eq!(r["overall"]["trials"], 2);
+    for (b, rate) in online["success_rate"]["by_behaviour"].as_object().unwrap() {
+        assert_eq!(r["by_behaviour"][b]["successes"], rate["successes"], "{b}");
+    }
+    assert_eq!(r["demos"], online["model"]["demos"]);
+
+    let pooled = json(&out.join("pooled.json"));
+    let settings = pooled.as_array().unwrap();
+    assert_eq!(settings.len(), 1);
+    let p1 = json(&out.join("points").join("1.json"));
+    let sum = r["overall"]["successes"].as_u64().unwrap()
+        + p1["result"]["overall"]["successes"].as_u64().unwrap();
+    assert_eq!(settings[0]["overall"]["successes"], sum);
+    assert_eq!(settings[0]["overall"]["trials"], 4);
+    println!(
+        "online sweep: data_seed 1 {}/2, data_seed 2 {}/2",
+        r["overall"]["successes"], p1["result"]["overall"]["successes"]
+    );
+
+    // A rerun reuses the points and the datasets' demos (the manifest is rewritten
+    // with the same bytes).
+    let stamp = |p: &Path| std::fs::metadata(p).unwrap().modified().unwrap();
+    let demo = data1.join("demos").join("d000").join("sensors.npy");
+    let before = (stamp(&out.join("points").join("0.json")), stamp(&demo));
+    let manifest_bytes = std::fs::read(data1.join("manifest.json")).unwrap();
+    sweep(&["--out", &s(&out)]).unwrap();
+    assert_eq!(
+        before,
+        (stamp(&out.join("points").join("0.json")), stamp(&demo))
+    );
+    assert_eq!(
+        manifest_bytes,
+        std::fs::read(data1.join("manifest.json")).unwrap()
+    );
+
+    let err = sweep(&["--out", &s(&dir.path().join("x")), "--data", &s(&data1)]).unwrap_err();
+    assert!(format!("{err:#}").contains("exclude each other"), "{err:#}");
+    let err = run_args([
+        "hugbench",
+        "sweep",
+        "--job",
+        "online",
+        "--param",
+        "sensor_noise=1",
+        "--dry-run",
+    ])
+    .unwrap_err();
+    assert!(
+        format!("{err:#}").contains("not an online parameter"),
+        "{err:#}"
+    );
+    let err = run_args(["hugbench", "sweep", "--param", "data_seed=1", "--dry-run"]).unwrap_err();
+    assert!(format!("{err:#}").contains("--job online"), "{err:#}");
+}

@@ -49,11 +49,21 @@ pub fn protocol(
     partners: Option<&std::path::Path>,
     common: &Common,
 ) -> anyhow::Result<Protocol> {
+    protocol_with_seed(preset, partners, common.seed(), common)
+}
+
+/// [`protocol`] with master seed `seed` instead of `--seed`.
+pub fn protocol_with_seed(
+    preset: Preset,
+    partners: Option<&std::path::Path>,
+    seed: u64,
+    common: &Common,
+) -> anyhow::Result<Protocol> {
     let partners = match partners {
         Some(p) => Some(sim::partner::read_partners(p)?),
         None => None,
     };
-    let mut protocol = Protocol::preset(preset, common.seed(), partners)?;
+    let mut protocol = Protocol::preset(preset, seed, partners)?;
     if common.config.is_some() {
         let table = common.config_table()?;
         if table.contains_key("episode") {

@@ -55,6 +55,13 @@ pub fn apply_point(base: &Table1Config, master: u64, p: &Point) -> Result<(Table
             "sensor_noise" => c.sensor_noise_raw = v.as_f64(),
             "pose_noise" => c.pose_noise_px = v.as_f64(),
             "seed" => seed = as_usize(name, *v)? as u64,
+            "data_seed" => {
+                return Err(Error::arg(
+                    "--param data_seed",
+                    "the table1 sweep evaluates the --data dataset; data_seed is a parameter of \
+                     `--job online`",
+                ));
+            }
             "population" => {
                 return Err(Error::arg(
                     "--param population",

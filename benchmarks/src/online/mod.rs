@@ -18,6 +18,7 @@ pub mod partners;
 mod plots;
 pub mod run;
 mod summary;
+pub mod sweep;
 pub mod train;
 
 pub use config::{CriteriaConfig, ONLINE_PROCESS_NOISE, OnlineConfig, parse_variant};

@@ -109,6 +109,12 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeSummary> {
         &out.join(SWEEP_CSV),
         super::csv::sweep_csv(&grid, &points).as_bytes(),
     )?;
+    if grid.job == crate::online::sweep::ONLINE_SWEEP_JOB {
+        use crate::online::sweep::{POOLED_JSON, POOLED_MD, pooled, pooled_markdown};
+        let settings = pooled(&points)?;
+        io::write_json(&out.join(POOLED_JSON), &settings)?;
+        io::write_markdown(&out.join(POOLED_MD), &pooled_markdown(&settings))?;
+    }
     let plots = super::plot::write_sweep_plots(out, &grid, &points)?;
     Ok(MergeSummary {
         points: points.len(),

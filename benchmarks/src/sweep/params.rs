@@ -211,6 +211,13 @@ impl Registry {
                 i64::MAX as f64,
                 "master seed (replicates)",
             ),
+            p(
+                "data_seed",
+                Kind::Int,
+                0.0,
+                i64::MAX as f64,
+                "online job: seed of the dataset each point generates and trains on (dataset replicates)",
+            ),
         ])
     }
 

@@ -1,0 +1,274 @@
+//! Sweep points as online runs (`hugbench sweep --job online`): the registry's
+//! parameter names mapped onto [`OnlineConfig`], the per-point result record, and the
+//! success pooled over datasets and trial seeds for each setting.
+//!
+//! The spread between datasets generated with different seeds is larger than most
+//! settings' effect on the online protocol (e.g. 28/66 on seed 2020's paper dataset,
+//! 16/66 on seed 2021's), so the `data_seed` axis runs each setting on several
+//! datasets and [`pooled`] sums their trials.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+use serde_json::{Value as Json, json};
+
+use super::config::OnlineConfig;
+use super::run::TrialSet;
+use super::summary::{OnlineResult, Rate};
+use crate::error::{Error, Result};
+use crate::sweep::{Point, PointRecord, Value};
+
+/// Sweep job name written into `grid.json`.
+pub const ONLINE_SWEEP_JOB: &str = "online";
+
+/// Written next to `sweep.json` by the merge of an online sweep.
+pub const POOLED_JSON: &str = "pooled.json";
+/// See [`POOLED_JSON`].
+pub const POOLED_MD: &str = "pooled.md";
+
+/// Axes that replicate a setting rather than change it: pooled over by [`pooled`].
+pub const REPLICATE_AXES: [&str; 2] = ["data_seed", "seed"];
+
+/// One point's online settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OnlinePoint {
+    /// The configuration with the point's parameters applied.
+    pub config: OnlineConfig,
+    /// Master seed of the run (trial seeds, training subset).
+    pub seed: u64,
+    /// Population partners besides the protocol's.
+    pub population: usize,
+    /// Seed of the generated dataset the point runs on; `None`: the `--data` dataset.
+    pub data_seed: Option<u64>,
+}
+
+fn as_u64(name: &str, v: Value) -> Result<u64> {
+    v.as_i64()
+        .and_then(|i| u64::try_from(i).ok())
+        .ok_or_else(|| Error::arg(name, format!("{v} is not a non-negative integer")))
+}
+
+/// `base` with the point's parameters applied: `look_ahead` → `lookahead`;
+/// `process_noise`, `r_floor`, `ensemble_size`, `basis_count`, `basis_width`
+/// (`basis_variance`), `mi_threshold`, `ols_tolerance` → the online model's `bip`
+/// settings (training and filter); `population` → population partners; `seed` → the
+/// run's master seed (default `master`); `data_seed` → the dataset generated with that
+/// seed. `sensor_noise` and `pose_noise` (Table I's evaluation noise) are refused: the
+/// online trials see the simulated sensors and camera of `[online.episode]`.
+pub fn apply_point(base: &OnlineConfig, master: u64, p: &Point) -> Result<OnlinePoint> {
+    let mut c = base.clone();
+    let mut out = OnlinePoint {
+        config: base.clone(),
+        seed: master,
+        population: 0,
+        data_seed: None,
+    };
+    for (name, v) in &p.values {
+        match name.as_str() {
+            "look_ahead" => c.lookahead = v.as_f64(),
+            "process_noise" => c.bip.process_noise = v.as_f64(),
+            "r_floor" => c.bip.r_floor = v.as_f64(),
+            "ensemble_size" => c.bip.ensemble_size = Some(as_u64(name, *v)? as usize),
+            "basis_count" => c.bip.basis_count = as_u64(name, *v)? as usize,
+            "basis_width" => c.bip.basis_variance = v.as_f64(),
+            "mi_threshold" => c.bip.mifs.threshold = v.as_f64(),
+            "ols_tolerance" => {
+                let mut o = c.bip.ols.clone().unwrap_or_default();
+                o.tolerance = v.as_f64();
+                c.bip.ols = Some(o);
+            }
+            "population" => out.population = as_u64(name, *v)? as usize,
+            "seed" => out.seed = as_u64(name, *v)?,
+            "data_seed" => out.data_seed = Some(as_u64(name, *v)?),
+            "sensor_noise" | "pose_noise" => {
+                return Err(Error::arg(
+                    format!("--param {name}"),
+                    "not an online parameter: the online trials see the simulated sensors and \
+                     camera of [online.episode] (set their noise there)",
+                ));
+            }
+            other => {
+                return Err(Error::arg(
+                    "--param",
+                    format!("{other} is not an online parameter"),
+                ));
+            }
+        }
+    }
+    c.validate()?;
+    out.config = c;
+    Ok(out)
+}
+
+fn rate_json(r: &Rate) -> Json {
+    json!({
+        "successes": r.successes,
+        "trials": r.trials,
+        "rate": r.rate,
+        "ci_lo": r.wilson95.map(|w| w.lo),
+        "ci_hi": r.wilson95.map(|w| w.hi),
+    })
+}
+
+/// The deterministic part of an online result for a sweep point (no wall time):
+/// protocol success overall / seen / novel / standard / edge / per behaviour, the
+/// population's, failures per criterion, the protocol's release delay median, force gap
+/// per arm.
+pub fn point_result(r: &OnlineResult) -> Json {
+    let s = &r.success_rate;
+    let by_behaviour: serde_json::Map<String, Json> = s
+        .by_behaviour
+        .iter()
+        .map(|(k, v)| (k.clone(), rate_json(v)))
+        .collect();
+    let mut failures: BTreeMap<String, u64> = BTreeMap::new();
+    for per in s.failures.values() {
+        for (criterion, n) in per {
+            *failures.entry(criterion.clone()).or_default() += n;
+        }
+    }
+    let delays: Vec<f64> = r
+        .trials
+        .iter()
+        .filter(|t| t.set == TrialSet::Protocol)
+        .filter_map(|t| t.release_delay_s)
+        .collect();
+    let median = crate::stats::median(&delays).ok();
+    let gap: Vec<Json> = r
+        .force_realisation_gap
+        .arms
+        .iter()
+        .map(|g| {
+            json!({
+                "inferred_raw": g.inferred_raw,
+                "realised_raw": g.realised_raw,
+                "infeasible_raw": g.infeasible_raw,
+            })
+        })
+        .collect();
+    json!({
+        "demos": r.model.demos,
+        "overall": rate_json(&s.overall),
+        "seen": rate_json(&s.seen),
+        "novel": rate_json(&s.novel),
+        "standard": rate_json(&s.standard),
+        "edge_cases": rate_json(&s.edge_cases),
+        "by_behaviour": by_behaviour,
+        "failures": failures,
+        "release_delay_median_s": median,
+        "force_gap": {"left": gap[0], "right": gap[1]},
+        "population": r.population.as_ref().map(|p| rate_json(&p.rate)),
+    })
+}
+
+/// One setting's success pooled over its replicates.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PooledSetting {
+    /// The setting's non-replicate parameters (name-sorted; empty when only
+    /// replicates are swept).
+    pub params: BTreeMap<String, Value>,
+    /// Protocol trials summed over the replicates (`data_seed`, `seed`).
+    pub overall: Rate,
+    /// Successes / trials of each replicate, in grid order, with its replicate values.
+    pub replicates: Vec<(BTreeMap<String, Value>, u64, u64)>,
+}
+
+fn count(result: &Json, key: &str) -> Result<u64> {
+    result
+        .get("overall")
+        .and_then(|o| o.get(key))
+        .and_then(Json::as_u64)
+        .ok_or_else(|| Error::arg("sweep point", format!("result has no overall.{key}")))
+}
+
+/// Sums each setting's protocol trials over the replicate axes ([`REPLICATE_AXES`]),
+/// settings in grid order of their first point.
+pub fn pooled(points: &[PointRecord]) -> Result<Vec<PooledSetting>> {
+    let mut out: Vec<(PooledSetting, u64, u64)> = Vec::new();
+    for p in points {
+        let (setting, replicate): (BTreeMap<_, _>, BTreeMap<_, _>) = p
+            .params
+            .iter()
+            .map(|(k, v)| (k.clone(), *v))
+            .partition(|(k, _)| !REPLICATE_AXES.contains(&k.as_str()));
+        let (s, n) = (count(&p.result, "successes")?, count(&p.result, "trials")?);
+        let i = match out.iter().position(|(x, _, _)| x.params == setting) {
+            Some(i) => i,
+            None => {
+                out.push((
+                    PooledSetting {
+                        params: setting,
+                        overall: Rate::new(0, 0)?,
+                        replicates: Vec::new(),
+                    },
+                    0,
+                    0,
+                ));
+                out.len() - 1
+            }
+        };
+        let e = &mut out[i];
+        e.0.replicates.push((replicate, s, n));
+        e.1 += s;
+        e.2 += n;
+    }
+    out.into_iter()
+        .map(|(mut p, s, n)| {
+            p.overall = Rate::new(s, n)?;
+            Ok(p)
+        })
+        .collect()
+}
+
+/// `pooled.md`: one row per setting with its pooled rate and interval and the
+/// replicates' counts.
+pub fn pooled_markdown(settings: &[PooledSetting]) -> String {
+    use std::fmt::Write as _;
+    let mut o = String::from(
+        "# Online sweep: success pooled over replicates\n\n\
+         Each row sums a setting's protocol trials over the replicate axes (`data_seed`: \
+         datasets generated with those seeds; `seed`: trial seeds). Datasets differ more \
+         than most settings do, so compare settings on the pooled rate and its Wilson 95 % \
+         interval, not on one dataset.\n\n\
+         | setting | success | 95 % CI | replicates (successes/trials) |\n|---|---|---|---|\n",
+    );
+    for s in settings {
+        let name = if s.params.is_empty() {
+            "(replicates only)".to_string()
+        } else {
+            s.params
+                .iter()
+                .map(|(k, v)| format!("{k}={v}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let reps = s
+            .replicates
+            .iter()
+            .map(|(r, k, n)| {
+                let label = r
+                    .iter()
+                    .map(|(a, v)| format!("{a}={v}"))
+                    .collect::<Vec<_>>()
+                    .join(" ");
+                format!("{label}: {k}/{n}")
+            })
+            .collect::<Vec<_>>()
+            .join("; ");
+        let (rate, ci) = match (s.overall.rate, s.overall.wilson95) {
+            (Some(r), Some(w)) => (
+                format!(
+                    "{}/{} ({:.0} %)",
+                    s.overall.successes,
+                    s.overall.trials,
+                    100.0 * r
+                ),
+                format!("{:.0}–{:.0} %", 100.0 * w.lo, 100.0 * w.hi),
+            ),
+            _ => ("0/0".into(), "–".into()),
+        };
+        let _ = writeln!(o, "| {name} | {rate} | {ci} | {reps} |");
+    }
+    o
+}
