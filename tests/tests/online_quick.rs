@@ -150,10 +150,11 @@ fn cap() -> f64 {
 #[test]
 #[ignore = "fails on the system as built (retargeter with hand hold and cap taper, online \
             process noise 1e-7, quick preset, 10 of 12 demos kept): both arms touch for only \
-            0.3 s (hold medians 6/6 raw) and the robot never releases (the trial is cut at 30 s: \
-            contact_both_arms, duration, release fail; largest 191 raw). Before the retargeter \
-            change (8 of 12 demos kept) it embraced (15/7 raw) but never released; with the \
-            offline filter's 1e-8 it passed"]
+            0.33 s (limit 0.5 s; hold medians 6/6 raw; contact_both_arms fails, largest 191 \
+            raw); it releases 1.39 s after the cue (judged since the fix of the release rule for \
+            an embrace that begins late, which had reported it as never released). Before the \
+            retargeter change (8 of 12 demos kept) it embraced (15/7 raw) but never released; \
+            with the offline filter's 1e-8 it passed"]
 fn standard_hug_with_the_seen_partner_succeeds() {
     let run = trial(Behaviour::StandardHugShort, 6);
     assert!(run.record.seen);
