@@ -10,6 +10,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
+use serde::Serialize;
 use serde::de::DeserializeOwned;
 
 use crate::commands::{self, NotBuilt};
@@ -81,20 +82,30 @@ impl Common {
 
     /// Table `section` of the `--config` file deserialized as `T` (unknown keys are
     /// errors when `T` denies them); `T::default()` when absent or without `--config`.
-    pub fn config_section<T: DeserializeOwned + Default>(&self, section: &str) -> Result<T> {
+    /// The file's table is merged onto `T::default()` first, so a nested table (e.g.
+    /// `[online.bip]`) keeps the section's defaults for the keys it does not set
+    /// rather than falling back to the nested type's own defaults (bip's generic R
+    /// floor 1e-4 instead of the hug protocols' 1e4, say).
+    pub fn config_section<T: DeserializeOwned + Serialize + Default>(
+        &self,
+        section: &str,
+    ) -> Result<T> {
         let Some(path) = &self.config else {
             return Ok(T::default());
         };
         let mut table = self.config_table()?;
+        let bad =
+            |e: String| crate::Error::invalid(path, format!("[{section}]"), e.replace('\n', " "));
         match table.remove(section) {
             None => Ok(T::default()),
-            Some(v) => v.try_into().map_err(|e: toml::de::Error| {
-                crate::Error::invalid(
-                    path,
-                    format!("[{section}]"),
-                    e.to_string().replace('\n', " "),
-                )
-            }),
+            Some(v) => {
+                let mut merged =
+                    toml::Value::try_from(T::default()).map_err(|e| bad(e.to_string()))?;
+                merge_toml(&mut merged, v);
+                merged
+                    .try_into()
+                    .map_err(|e: toml::de::Error| bad(e.to_string()))
+            }
         }
     }
 
@@ -103,6 +114,24 @@ impl Common {
         if !self.quiet {
             println!("{line}");
         }
+    }
+}
+
+/// Overlays `over` on `base`: tables merge key by key (recursively), any other value
+/// (arrays included) replaces the base's.
+fn merge_toml(base: &mut toml::Value, over: toml::Value) {
+    match (base, over) {
+        (toml::Value::Table(b), toml::Value::Table(o)) => {
+            for (k, v) in o {
+                match b.get_mut(&k) {
+                    Some(x) => merge_toml(x, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (b, o) => *b = o,
     }
 }
 
@@ -310,7 +339,7 @@ mod tests {
 
     #[test]
     fn config_sections_deserialize_strictly() {
-        #[derive(Debug, Default, PartialEq, serde::Deserialize)]
+        #[derive(Debug, Default, PartialEq, serde::Deserialize, serde::Serialize)]
         #[serde(deny_unknown_fields)]
         struct Gen {
             demos: u32,
@@ -330,5 +359,42 @@ mod tests {
         let e = c.config_section::<Gen>("other").unwrap_err().to_string();
         assert!(e.contains("c.toml: [other]") && e.contains('x'), "{e}");
         assert!(!e.contains('\n'));
+    }
+
+    /// A nested table keeps the enclosing section's defaults for the keys it leaves out
+    /// (here `[online.bip]`: the online filter's process noise and the hug protocols' R
+    /// floor, not bip's generic ones), and an unknown nested key is still an error.
+    #[test]
+    fn nested_config_tables_keep_the_sections_defaults() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("c.toml");
+        std::fs::write(
+            &p,
+            "[online.bip]\nmonotone_phase = true\n[table1.bip]\nbasis_count = 12\n[bad.bip]\nnope = 1\n",
+        )
+        .unwrap();
+        let c = Common {
+            config: Some(p.clone()),
+            ..Common::default()
+        };
+        let online: crate::online::OnlineConfig = c.config_section("online").unwrap();
+        let d = crate::online::OnlineConfig::default();
+        assert!(online.bip.monotone_phase);
+        assert_eq!(online.bip.process_noise, d.bip.process_noise);
+        assert_eq!(online.bip.r_floor, d.bip.r_floor);
+        assert_ne!(d.bip.r_floor, bip::BipConfig::default().r_floor);
+        assert_eq!(online.lookahead, d.lookahead);
+        let t1: crate::offline::Table1Config = c.config_section("table1").unwrap();
+        assert_eq!(t1.bip.basis_count, 12);
+        assert_eq!(
+            t1.bip.r_floor,
+            crate::offline::Table1Config::default().bip.r_floor
+        );
+        let e = c
+            .config_section::<crate::online::OnlineConfig>("bad")
+            .map(|_| ())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("c.toml: [bad]"), "{e}");
     }
 }
