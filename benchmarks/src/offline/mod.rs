@@ -36,7 +36,7 @@ pub use evaluate::{
 };
 pub use folds::assign_folds;
 pub use markdown::{PAPER, table1_markdown};
-pub use sweep::{SWEEP_JOB, apply_point, point_result, variant_key};
+pub use sweep::{SWEEP_JOB, apply_bip_param, apply_point, point_result, variant_key};
 pub use table::{
     ALPHA, BASELINE_NAME, DatasetInfo, Forecast, Marks, PerDemo, Scores, Table1Result, TestInfo,
     mark,

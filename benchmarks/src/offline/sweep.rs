@@ -27,6 +27,28 @@ fn as_usize(name: &str, v: Value) -> Result<usize> {
         .ok_or_else(|| Error::arg(name, format!("{v} is not a non-negative integer")))
 }
 
+/// Applies a BIP parameter of the registry to `bip` (`ensemble_size`, `basis_count`,
+/// `basis_width` → `basis_variance`, `mi_threshold` → `mifs.threshold`,
+/// `ols_tolerance` → `ols.tolerance`, `process_noise`, `r_floor`); `false` if `name` is
+/// not one. Shared by the Table I and the online sweep jobs.
+pub fn apply_bip_param(bip: &mut bip::BipConfig, name: &str, v: Value) -> Result<bool> {
+    match name {
+        "ensemble_size" => bip.ensemble_size = Some(as_usize(name, v)?),
+        "basis_count" => bip.basis_count = as_usize(name, v)?,
+        "basis_width" => bip.basis_variance = v.as_f64(),
+        "mi_threshold" => bip.mifs.threshold = v.as_f64(),
+        "ols_tolerance" => {
+            let mut o = bip.ols.clone().unwrap_or_default();
+            o.tolerance = v.as_f64();
+            bip.ols = Some(o);
+        }
+        "process_noise" => bip.process_noise = v.as_f64(),
+        "r_floor" => bip.r_floor = v.as_f64(),
+        _ => return Ok(false),
+    }
+    Ok(true)
+}
+
 /// `base` with the point's parameters applied, and the point's master seed (`seed`
 /// parameter, or `master`):
 /// `ensemble_size` → `bip.ensemble_size`; `basis_count` → `bip.basis_count`;
@@ -40,17 +62,7 @@ pub fn apply_point(base: &Table1Config, master: u64, p: &Point) -> Result<(Table
     let mut seed = master;
     for (name, v) in &p.values {
         match name.as_str() {
-            "ensemble_size" => c.bip.ensemble_size = Some(as_usize(name, *v)?),
-            "basis_count" => c.bip.basis_count = as_usize(name, *v)?,
-            "basis_width" => c.bip.basis_variance = v.as_f64(),
-            "mi_threshold" => c.bip.mifs.threshold = v.as_f64(),
-            "ols_tolerance" => {
-                let mut o = c.bip.ols.clone().unwrap_or_default();
-                o.tolerance = v.as_f64();
-                c.bip.ols = Some(o);
-            }
-            "process_noise" => c.bip.process_noise = v.as_f64(),
-            "r_floor" => c.bip.r_floor = v.as_f64(),
+            n if apply_bip_param(&mut c.bip, n, *v)? => {}
             "look_ahead" => c.look_aheads = vec![v.as_f64()],
             "sensor_noise" => c.sensor_noise_raw = v.as_f64(),
             "pose_noise" => c.pose_noise_px = v.as_f64(),

@@ -3,7 +3,7 @@
 //! success pooled over datasets and trial seeds for each setting.
 //!
 //! The spread between datasets generated with different seeds is larger than most
-//! settings' effect on the online protocol (e.g. 28/66 on seed 2020's paper dataset,
+//! settings' effect on the online protocol (e.g. 30/66 on seed 2020's paper dataset,
 //! 16/66 on seed 2021's), so the `data_seed` axis runs each setting on several
 //! datasets and [`pooled`] sums their trials.
 
@@ -66,17 +66,7 @@ pub fn apply_point(base: &OnlineConfig, master: u64, p: &Point) -> Result<Online
     for (name, v) in &p.values {
         match name.as_str() {
             "look_ahead" => c.lookahead = v.as_f64(),
-            "process_noise" => c.bip.process_noise = v.as_f64(),
-            "r_floor" => c.bip.r_floor = v.as_f64(),
-            "ensemble_size" => c.bip.ensemble_size = Some(as_u64(name, *v)? as usize),
-            "basis_count" => c.bip.basis_count = as_u64(name, *v)? as usize,
-            "basis_width" => c.bip.basis_variance = v.as_f64(),
-            "mi_threshold" => c.bip.mifs.threshold = v.as_f64(),
-            "ols_tolerance" => {
-                let mut o = c.bip.ols.clone().unwrap_or_default();
-                o.tolerance = v.as_f64();
-                c.bip.ols = Some(o);
-            }
+            n if crate::offline::apply_bip_param(&mut c.bip, n, *v)? => {}
             "population" => out.population = as_u64(name, *v)? as usize,
             "seed" => out.seed = as_u64(name, *v)?,
             "data_seed" => out.data_seed = Some(as_u64(name, *v)?),
