@@ -165,6 +165,19 @@ fn online_sweep_points_equal_online_runs_on_their_datasets() {
         + p1["result"]["overall"]["successes"].as_u64().unwrap();
     assert_eq!(settings[0]["overall"]["successes"], sum);
     assert_eq!(settings[0]["overall"]["trials"], 4);
+    // Plots: the headline rates only, not every per-behaviour count.
+    let plots: Vec<String> = std::fs::read_dir(out.join("plots"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        plots.iter().any(|f| f == "sweep_overall.rate.svg"),
+        "{plots:?}"
+    );
+    assert!(
+        !plots.iter().any(|f| f.contains("by_behaviour")),
+        "{plots:?}"
+    );
     println!(
         "online sweep: data_seed 1 {}/2, data_seed 2 {}/2",
         r["overall"]["successes"], p1["result"]["overall"]["successes"]

@@ -27,17 +27,38 @@ const PALETTE: [RGBColor; 6] = [
     RGBColor(23, 190, 207),
 ];
 
+/// Whether an online sweep plots `metric`: the headline rates and the release delay
+/// (its per-behaviour counts and interval bounds would fill [`MAX_PLOTS`] first).
+fn online_plots(metric: &str) -> bool {
+    matches!(
+        metric,
+        "overall.rate"
+            | "seen.rate"
+            | "novel.rate"
+            | "standard.rate"
+            | "edge_cases.rate"
+            | "population.rate"
+            | "release_delay_median_s"
+    )
+}
+
 /// Writes an SVG and a PNG per numeric result field (dot-joined path); returns the paths.
-/// The x axis is the first parameter with more than one value (else the first).
+/// The x axis is the first parameter with more than one value (else the first); in an
+/// online sweep the first such setting axis, the replicates (`data_seed`, `seed`) being
+/// lines, and only the headline rates and release delay are plotted.
 pub(super) fn write_sweep_plots(
     out: &Path,
     grid: &Grid,
     points: &[PointRecord],
 ) -> Result<Vec<PathBuf>> {
+    use crate::online::sweep::{ONLINE_SWEEP_JOB, REPLICATE_AXES};
+    let online = grid.job == ONLINE_SWEEP_JOB;
+    let varies = |a: &super::Axis| a.values.len() > 1;
     let x_axis = grid
         .axes
         .iter()
-        .position(|a| a.values.len() > 1)
+        .position(|a| online && varies(a) && !REPLICATE_AXES.contains(&a.name.as_str()))
+        .or_else(|| grid.axes.iter().position(varies))
         .unwrap_or(0);
     let x_name = grid.axes[x_axis].name.clone();
     let mut metrics: BTreeMap<String, Vec<(usize, f64)>> = BTreeMap::new();
@@ -45,7 +66,9 @@ pub(super) fn write_sweep_plots(
         let mut leaves = Vec::new();
         numeric_leaves("", &p.result, &mut leaves);
         for (name, v) in leaves {
-            metrics.entry(name).or_default().push((k, v));
+            if !online || online_plots(&name) {
+                metrics.entry(name).or_default().push((k, v));
+            }
         }
     }
     crate::plots::register_fonts();
