@@ -57,19 +57,14 @@ fn as_u64(name: &str, v: Value) -> Result<u64> {
 /// online trials see the simulated sensors and camera of `[online.episode]`.
 pub fn apply_point(base: &OnlineConfig, master: u64, p: &Point) -> Result<OnlinePoint> {
     let mut c = base.clone();
-    let mut out = OnlinePoint {
-        config: base.clone(),
-        seed: master,
-        population: 0,
-        data_seed: None,
-    };
+    let (mut seed, mut population, mut data_seed) = (master, 0, None);
     for (name, v) in &p.values {
         match name.as_str() {
             "look_ahead" => c.lookahead = v.as_f64(),
             n if crate::offline::apply_bip_param(&mut c.bip, n, *v)? => {}
-            "population" => out.population = as_u64(name, *v)? as usize,
-            "seed" => out.seed = as_u64(name, *v)?,
-            "data_seed" => out.data_seed = Some(as_u64(name, *v)?),
+            "population" => population = as_u64(name, *v)? as usize,
+            "seed" => seed = as_u64(name, *v)?,
+            "data_seed" => data_seed = Some(as_u64(name, *v)?),
             "sensor_noise" | "pose_noise" => {
                 return Err(Error::arg(
                     format!("--param {name}"),
@@ -86,8 +81,12 @@ pub fn apply_point(base: &OnlineConfig, master: u64, p: &Point) -> Result<Online
         }
     }
     c.validate()?;
-    out.config = c;
-    Ok(out)
+    Ok(OnlinePoint {
+        config: c,
+        seed,
+        population,
+        data_seed,
+    })
 }
 
 fn rate_json(r: &Rate) -> Json {
@@ -261,4 +260,47 @@ pub fn pooled_markdown(settings: &[PooledSetting]) -> String {
         let _ = writeln!(o, "| {name} | {rate} | {ci} | {reps} |");
     }
     o
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(index: usize, look_ahead: f64, data_seed: i64, successes: u64) -> PointRecord {
+        PointRecord {
+            index,
+            params: [
+                ("data_seed".to_string(), Value::Int(data_seed)),
+                ("look_ahead".to_string(), Value::Float(look_ahead)),
+            ]
+            .into_iter()
+            .collect(),
+            result: json!({"overall": {"successes": successes, "trials": 66}}),
+        }
+    }
+
+    #[test]
+    fn pooling_sums_each_setting_over_its_replicates() {
+        let points = [
+            record(0, 0.02, 2020, 27),
+            record(1, 0.05, 2020, 30),
+            record(2, 0.02, 2021, 17),
+            record(3, 0.05, 2021, 17),
+        ];
+        let p = pooled(&points).unwrap();
+        assert_eq!(p.len(), 2);
+        assert_eq!(p[0].params["look_ahead"], Value::Float(0.02));
+        assert_eq!((p[0].overall.successes, p[0].overall.trials), (44, 132));
+        assert_eq!((p[1].overall.successes, p[1].overall.trials), (47, 132));
+        assert_eq!(p[1].replicates.len(), 2);
+        assert_eq!(p[1].replicates[1].0["data_seed"], Value::Int(2021));
+        let md = pooled_markdown(&p);
+        assert!(md.contains("| look_ahead=0.05 | 47/132 (36 %)"), "{md}");
+        // A result without the counts is an error, not a zero.
+        let bad = PointRecord {
+            result: json!({}),
+            ..record(0, 0.02, 2020, 0)
+        };
+        assert!(pooled(&[bad]).is_err());
+    }
 }
