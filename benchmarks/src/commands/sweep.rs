@@ -137,9 +137,11 @@ fn run_online(args: &Args, common: &Common, registry: &Registry) -> anyhow::Resu
         }
     })?;
     let mine: Vec<_> = grid.shard_points(args.shard).collect();
-    for p in &mine {
-        apply_point(&base, grid.seed, p)?;
-    }
+    // Every point's configuration is checked before any work starts.
+    let applied = mine
+        .iter()
+        .map(|p| apply_point(&base, grid.seed, p))
+        .collect::<crate::Result<Vec<_>>>()?;
     if args.dry_run {
         for p in &mine {
             println!("{}\t{}", p.index, p.label());
@@ -150,35 +152,32 @@ fn run_online(args: &Args, common: &Common, registry: &Registry) -> anyhow::Resu
         anyhow::bail!("--out is required to run a sweep");
     };
     let swept_data = grid.axes.iter().any(|a| a.name == "data_seed");
-    match (swept_data, &args.data) {
-        (true, Some(_)) => anyhow::bail!(
+    if swept_data && args.data.is_some() {
+        anyhow::bail!(
             "--data and a data_seed axis exclude each other: with data_seed each point trains on \
              the dataset generated with that seed"
-        ),
-        (false, None) => anyhow::bail!("--data is required unless data_seed is swept"),
-        _ => {}
+        );
     }
     let pool = common.pool()?;
     // Datasets: generated once per data seed (before any point, so parallel points never
     // write the same directory), resumed on reruns; or the one --data.
     let mut seeds: Vec<Option<u64>> = Vec::new();
-    for p in &mine {
-        let s = apply_point(&base, grid.seed, p)?.data_seed;
+    for s in applied.iter().map(|a| a.data_seed) {
         if !seeds.contains(&s) {
             seeds.push(s);
         }
     }
+    let keep: crate::generate::KeepCriterion = common.config_section("keep")?;
+    let model = robots::RobotModel::builtin().context("built-in robot model")?;
     let mut sets = BTreeMap::new();
     for s in seeds {
-        let dir = match (s, &args.data) {
-            (Some(seed), _) => {
+        let dir = match s {
+            Some(seed) => {
                 let dir = out
                     .join("datasets")
                     .join(format!("{}_seed{seed}", args.preset.as_str()));
                 let protocol =
                     super::generate::protocol_with_seed(args.preset, None, seed, common)?;
-                let keep: crate::generate::KeepCriterion = common.config_section("keep")?;
-                let model = robots::RobotModel::builtin().context("built-in robot model")?;
                 let bar = common.progress(&format!("dataset seed {seed}"));
                 let r = crate::generate::generate_with(
                     &dir,
@@ -198,8 +197,10 @@ fn run_online(args: &Args, common: &Common, registry: &Registry) -> anyhow::Resu
                 ));
                 dir
             }
-            (None, Some(d)) => d.clone(),
-            (None, None) => anyhow::bail!("--data is required unless data_seed is swept"),
+            None => args
+                .data
+                .clone()
+                .context("--data is required unless data_seed is swept")?,
         };
         let ds = crate::dataset::load_dataset(&dir)?;
         let mut trained_on: Vec<String> = ds.kept().map(|d| d.participant.clone()).collect();

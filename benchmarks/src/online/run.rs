@@ -230,22 +230,19 @@ fn channel_reading(geo: &Geometry, raw: &[u8; robots::SENSOR_COUNT], c: usize) -
 }
 
 fn arm_gaps(
-    geo: &Geometry,
     ticks: &[Tick],
-    out: &sim::episode::EpisodeOutput,
+    channel_force: &[[f64; 8]],
+    infeasible: &[[f64; 8]],
     dead_band: f64,
 ) -> [ArmGap; 2] {
     std::array::from_fn(|a| {
         let mut g = ArmGap::default();
-        for ((tick, raw), inf) in ticks.iter().zip(&out.sensors).zip(&out.infeasible) {
+        for ((tick, real), inf) in ticks.iter().zip(channel_force).zip(infeasible) {
             let inferred: f64 = (0..4).map(|k| tick.reference_force[4 * a + k]).sum::<f64>() / 4.0;
             if inferred <= dead_band {
                 continue;
             }
-            let realised: f64 = (0..4)
-                .map(|k| channel_reading(geo, raw, 4 * a + k))
-                .sum::<f64>()
-                / 4.0;
+            let realised: f64 = real[4 * a..4 * a + 4].iter().sum::<f64>() / 4.0;
             g.frames += 1;
             g.inferred_raw += inferred;
             g.realised_raw += realised;
@@ -347,10 +344,15 @@ pub fn run_trial(
         },
         |t| t.phase,
     );
+    let channel_force: Vec<[f64; 8]> = out
+        .sensors
+        .iter()
+        .map(|raw| std::array::from_fn(|c| channel_reading(ctx.geometry, raw, c)))
+        .collect();
     let force_gap = arm_gaps(
-        ctx.geometry,
         &ticks,
-        &out,
+        &channel_force,
+        &out.infeasible,
         ctx.episode.retarget.dead_band_raw,
     );
     // The episode's peak (first frame of the largest true reading); with every reading
@@ -427,11 +429,6 @@ pub fn run_trial(
         }
         None => None,
     };
-    let channel_force = out
-        .sensors
-        .iter()
-        .map(|raw| std::array::from_fn(|c| channel_reading(ctx.geometry, raw, c)))
-        .collect();
     Ok(TrialRun {
         record,
         ticks,
