@@ -356,6 +356,10 @@ pub struct EpisodeSummary {
     /// while every reading is 0).
     #[serde(default)]
     pub peak: Option<PeakContact>,
+    /// The same for [`EpisodeOutput::robot_pressed`]: the largest reading the robot is
+    /// answerable for.
+    #[serde(default)]
+    pub robot_peak: Option<PeakContact>,
 }
 
 /// The first frame at which the episode's largest raw reading was reached.
@@ -385,6 +389,10 @@ pub struct EpisodeOutput {
     pub pose_conf: Vec<[f64; KEYPOINT_COUNT]>,
     /// 61 raw sensor readings per frame.
     pub sensors: Vec<[u8; SENSOR_COUNT]>,
+    /// Per frame, the 61 readings without what the partner's own arm segments pressed
+    /// onto the robot's chest and back pads (same foam lag and noise draw; arm pads
+    /// whole): the force the robot is answerable for. Not stored in datasets.
+    pub robot_pressed: Vec<[u8; SENSOR_COUNT]>,
     /// 12 joint commands (the retargeter's targets, rad) per frame.
     pub joints: Vec<[f64; 12]>,
     /// 8 controller reference forces (raw) per frame.
@@ -468,6 +476,20 @@ pub fn run_with_controller<C: Controller + ?Sized>(
     };
     let start = jittered_start(cfg, seed);
     let mut partner = Partner::spawn(&mut world.physics, spec, start, &trial)?;
+    world.set_attributed_colliders(
+        partner
+            .body()
+            .colliders()
+            .iter()
+            .filter(|(_, kind)| kind.side().is_some())
+            .map(|(h, _)| *h)
+            .collect(),
+    );
+    let torso_pad: Vec<bool> = model
+        .sensors()
+        .iter()
+        .map(|s| s.channel.is_none())
+        .collect();
     let camera = Camera::new(&cfg.camera)?;
     let mut cam_rng = rng_stream(seed, stream::CAMERA);
     let mut sensor_rng = rng_stream(seed, stream::SENSOR);
@@ -484,6 +506,7 @@ pub fn run_with_controller<C: Controller + ?Sized>(
         pose: Vec::new(),
         pose_conf: Vec::new(),
         sensors: Vec::new(),
+        robot_pressed: Vec::new(),
         joints: Vec::new(),
         operator: Vec::new(),
         infeasible: Vec::new(),
@@ -502,6 +525,7 @@ pub fn run_with_controller<C: Controller + ?Sized>(
             joint_travel_rad: 0.0,
             timed_out: false,
             peak: None,
+            robot_peak: None,
         },
         records: cfg.record_frames.then(Vec::new),
         physics_steps: 0,
@@ -519,8 +543,15 @@ pub fn run_with_controller<C: Controller + ?Sized>(
             t = step as f64 * dt;
         }
         let q = world.q();
-        let mean = world.take_mean_pad_forces();
-        let raw = sensors.read(&mean, &q, &mut sensor_rng)?;
+        let (mean, mut by_partner_arms) = world.take_mean_pad_forces_split();
+        // The partner's own arms pressing the robot's fixed chest and back are the
+        // partner's doing; on the arm pads every push counts as the robot's.
+        for (a, torso) in by_partner_arms.iter_mut().zip(&torso_pad) {
+            if !torso {
+                *a = 0.0;
+            }
+        }
+        let (raw, robot_raw) = sensors.read_split(&mean, &by_partner_arms, &q, &mut sensor_rng)?;
         let kp3 = partner.keypoints_3d(&world.physics);
         let keypoints = camera.observe(&kp3, &mut cam_rng);
         let hip = kp3[KEYPOINT_COUNT - 1];
@@ -554,6 +585,7 @@ pub fn run_with_controller<C: Controller + ?Sized>(
         out.pose_conf
             .push(std::array::from_fn(|i| keypoints[i].confidence));
         out.sensors.push(raw);
+        out.robot_pressed.push(robot_raw);
         out.joints.push(tick.targets);
         out.operator.push(cmd.reference_force);
         out.infeasible.push(tick.infeasible);
@@ -592,19 +624,21 @@ pub fn run_with_controller<C: Controller + ?Sized>(
         for (k, v) in tick.targets.iter().enumerate() {
             s.joint_travel_rad = s.joint_travel_rad.max((v - first_targets[k]).abs());
         }
-        let (peak_i, &peak_raw) = raw
-            .iter()
-            .enumerate()
-            .max_by_key(|&(i, r)| (*r, std::cmp::Reverse(i)))
-            .unwrap_or((0, &0));
-        if peak_raw > s.peak.as_ref().map_or(0, |p| p.raw) {
-            s.peak = Some(PeakContact {
-                t_s: t,
-                sensor: model.sensors()[peak_i].name.clone(),
-                raw: peak_raw,
-                pressed_by: pressed_by(&world, &partner, peak_i),
-                partner_phase: partner.phase(),
-            });
+        for (readings, peak) in [(&raw, &mut s.peak), (&robot_raw, &mut s.robot_peak)] {
+            let (peak_i, &peak_raw) = readings
+                .iter()
+                .enumerate()
+                .max_by_key(|&(i, r)| (*r, std::cmp::Reverse(i)))
+                .unwrap_or((0, &0));
+            if peak_raw > peak.as_ref().map_or(0, |p| p.raw) {
+                *peak = Some(PeakContact {
+                    t_s: t,
+                    sensor: model.sensors()[peak_i].name.clone(),
+                    raw: peak_raw,
+                    pressed_by: pressed_by(&world, &partner, peak_i),
+                    partner_phase: partner.phase(),
+                });
+            }
         }
         if let Some(recs) = out.records.as_mut() {
             recs.push(FrameRecord {

@@ -138,6 +138,8 @@ pub struct SensorModel {
     right_dofs: [usize; 7],
     dof: usize,
     filtered: [f64; SENSOR_COUNT],
+    /// The lagged part of `filtered` read apart by [`SensorModel::read_split`].
+    filtered_apart: [f64; SENSOR_COUNT],
 }
 
 impl SensorModel {
@@ -160,6 +162,7 @@ impl SensorModel {
             right_dofs: model.arm_dofs(Side::Right),
             dof: model.dof(),
             filtered: [0.0; SENSOR_COUNT],
+            filtered_apart: [0.0; SENSOR_COUNT],
         })
     }
 
@@ -170,6 +173,7 @@ impl SensorModel {
     /// Forget the foam state (all pads relaxed).
     pub fn reset(&mut self) {
         self.filtered = [0.0; SENSOR_COUNT];
+        self.filtered_apart = [0.0; SENSOR_COUNT];
     }
 
     /// Self-deformation reading (N) of every pad at joint angles `q` (rad, per dof).
@@ -203,6 +207,16 @@ impl SensorModel {
         Ok(out)
     }
 
+    /// Per-sample weight of the foam's first-order lag.
+    fn alpha(&self) -> f64 {
+        let tau = self.cfg.lag_time_constant_s;
+        if tau > 0.0 {
+            1.0 - (-self.cfg.sample_dt_s / tau).exp()
+        } else {
+            1.0
+        }
+    }
+
     /// Advance the foam by one sample with the mean pad forces (N) of that sample and
     /// return the noiseless continuous reading (N): lagged force + self-deformation.
     pub fn update(
@@ -211,12 +225,7 @@ impl SensorModel {
         q: &[f64],
     ) -> Result<[f64; SENSOR_COUNT]> {
         let extra = self.self_deformation_n(q)?;
-        let tau = self.cfg.lag_time_constant_s;
-        let alpha = if tau > 0.0 {
-            1.0 - (-self.cfg.sample_dt_s / tau).exp()
-        } else {
-            1.0
-        };
+        let alpha = self.alpha();
         let mut out = [0.0; SENSOR_COUNT];
         for i in 0..SENSOR_COUNT {
             let f = if forces_n[i].is_finite() {
@@ -239,10 +248,49 @@ impl SensorModel {
         let mut out = [0u8; SENSOR_COUNT];
         for (o, f) in out.iter_mut().zip(reading_n) {
             let z: f64 = StandardNormal.sample(rng);
-            let counts = ((f + self.cfg.noise_sd_n * z) / self.cfg.gain_n_per_count).round();
-            *o = counts.clamp(0.0, RAW_MAX as f64) as u8;
+            *o = self.counts(*f, z);
         }
         out
+    }
+
+    fn counts(&self, reading_n: f64, z: f64) -> u8 {
+        let counts = ((reading_n + self.cfg.noise_sd_n * z) / self.cfg.gain_n_per_count).round();
+        counts.clamp(0.0, RAW_MAX as f64) as u8
+    }
+
+    /// One sample read twice with the same lag and noise draws: the readings of
+    /// `forces_n` (exactly [`SensorModel::read`]: same values, same random draws), and
+    /// the readings the pads would give without the part `apart_n` of those forces
+    /// (clamped to 0 ≤ apart ≤ force per pad). The foam lag is linear, so the second is
+    /// the first minus that part's own lagged force.
+    pub fn read_split<R: Rng + ?Sized>(
+        &mut self,
+        forces_n: &[f64; SENSOR_COUNT],
+        apart_n: &[f64; SENSOR_COUNT],
+        q: &[f64],
+        rng: &mut R,
+    ) -> Result<([u8; SENSOR_COUNT], [u8; SENSOR_COUNT])> {
+        let reading = self.update(forces_n, q)?;
+        let alpha = self.alpha();
+        let mut whole = [0u8; SENSOR_COUNT];
+        let mut rest = [0u8; SENSOR_COUNT];
+        for i in 0..SENSOR_COUNT {
+            let f = if forces_n[i].is_finite() {
+                forces_n[i].max(0.0)
+            } else {
+                0.0
+            };
+            let a = if apart_n[i].is_finite() {
+                apart_n[i].clamp(0.0, f)
+            } else {
+                0.0
+            };
+            self.filtered_apart[i] += alpha * (a - self.filtered_apart[i]);
+            let z: f64 = StandardNormal.sample(rng);
+            whole[i] = self.counts(reading[i], z);
+            rest[i] = self.counts(reading[i] - self.filtered_apart[i], z);
+        }
+        Ok((whole, rest))
     }
 
     /// One sample: [`SensorModel::update`] then [`SensorModel::quantise`].
@@ -259,5 +307,57 @@ impl SensorModel {
     /// Raw counts → newtons.
     pub fn counts_to_n(&self, raw: u8) -> f64 {
         raw as f64 * self.cfg.gain_n_per_count
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    /// The split read keeps `read`'s values and draws; the part read apart goes
+    /// through the same lag, so removing all of a pad's force removes its reading.
+    #[test]
+    fn split_read_matches_read_and_removes_the_part_apart() {
+        let model = RobotModel::builtin().unwrap();
+        let q = model.rest_q();
+        let mut a = SensorModel::new(&model, &SensorConfig::default()).unwrap();
+        let mut b = a.clone();
+        let (mut ra, mut rb) = (ChaCha8Rng::seed_from_u64(5), ChaCha8Rng::seed_from_u64(5));
+        // Chest and back pads: no self-deformation term.
+        let p: Vec<usize> = (0..SENSOR_COUNT)
+            .filter(|&i| model.sensors()[i].channel.is_none())
+            .take(5)
+            .collect();
+        let mut forces = [0.0; SENSOR_COUNT];
+        forces[p[0]] = 30.0;
+        forces[p[1]] = 30.0;
+        forces[p[2]] = 30.0;
+        let mut apart = [0.0; SENSOR_COUNT];
+        apart[p[0]] = 30.0; // all of it
+        apart[p[1]] = 15.0; // half
+        apart[p[2]] = 1e6; // more than there is: clamped to the whole
+        apart[p[3]] = f64::NAN; // nothing there: ignored
+        for _ in 0..60 {
+            let (whole, rest) = a.read_split(&forces, &apart, &q, &mut ra).unwrap();
+            assert_eq!(whole, b.read(&forces, &q, &mut rb).unwrap());
+            for i in 0..SENSOR_COUNT {
+                assert!(rest[i] <= whole[i]);
+            }
+        }
+        let (whole, rest) = a.read_split(&forces, &apart, &q, &mut ra).unwrap();
+        assert!((i32::from(whole[p[0]]) - 100).abs() <= 2, "{}", whole[p[0]]);
+        assert!(
+            rest[p[0]] <= 2 && rest[p[2]] <= 2,
+            "{} {}",
+            rest[p[0]],
+            rest[p[2]]
+        );
+        assert!((i32::from(rest[p[1]]) - 50).abs() <= 2, "{}", rest[p[1]]);
+        assert_eq!(rest[p[3]], whole[p[3]]);
+        assert_eq!(rest[p[4]], whole[p[4]]);
+        a.reset();
+        assert_eq!(a.filtered_apart, [0.0; SENSOR_COUNT]);
     }
 }

@@ -92,6 +92,7 @@ fn standard_hug_end_to_end() {
     assert!(first >= ev.partner.walk_start_s.unwrap_or(0.0));
     check_peak(&m, &out);
     check_infeasible(&m, &out);
+    check_robot_pressed(&m, &out);
     let peak = s.peak.as_ref().expect("a peak");
     let by = peak
         .pressed_by
@@ -141,6 +142,27 @@ fn check_infeasible(m: &RobotModel, out: &EpisodeOutput) {
         "infeasible reported on {reported} frame-channels of {}",
         8 * out.frames()
     );
+}
+
+/// The readings the robot is answerable for keep every arm pad whole and never exceed
+/// the whole readings on the chest and back; the summary's robot peak is their largest.
+fn check_robot_pressed(m: &RobotModel, out: &EpisodeOutput) {
+    assert_eq!(out.robot_pressed.len(), out.frames());
+    let mut lowered = 0;
+    let mut top = 0;
+    for (whole, robot) in out.sensors.iter().zip(&out.robot_pressed) {
+        for (i, s) in m.sensors().iter().enumerate() {
+            if s.channel.is_some() {
+                assert_eq!(robot[i], whole[i], "arm pad {}", s.name);
+            } else {
+                assert!(robot[i] <= whole[i], "{}", s.name);
+                lowered += usize::from(robot[i] < whole[i]);
+            }
+            top = top.max(robot[i]);
+        }
+    }
+    assert_eq!(out.summary.robot_peak.as_ref().map_or(0, |p| p.raw), top);
+    println!("partner's own arms lowered {lowered} chest/back frame-pads; robot peak {top} raw");
 }
 
 /// The summary's peak is the first frame at which the episode's largest reading was

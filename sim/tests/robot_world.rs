@@ -333,3 +333,91 @@ fn identical_runs_are_bit_identical() {
         b.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
     );
 }
+
+/// Two equal boxes rest on the two hands' upward pads; only the left one is attributed.
+/// Oracle: the attributed share is the whole force on the left pad and nothing on the
+/// right, and the split reading gives the whole readings exactly as `read` does (same
+/// draws), while the reading without the attributed share drops the left box's load.
+#[test]
+fn attributed_colliders_are_split_from_the_pad_forces() {
+    let model = RobotModel::builtin().unwrap();
+    let q = embrace_q(&model);
+    let cfg = SimConfig {
+        torque_scale: 1.0,
+        ..SimConfig::default()
+    };
+    let mut w = RobotWorld::with_q(&model, &cfg, &q).unwrap();
+    let poses = model.sensor_poses(&q).unwrap();
+    let mut boxes = Vec::new();
+    let mut pads = Vec::new();
+    // Each hand's most upward-facing pad.
+    for side in ["left_hand", "right_hand"] {
+        let up = |i: usize| (poses[i].rotation * Vector3::z()).z;
+        let idx = (0..61)
+            .filter(|&i| model.sensors()[i].name.starts_with(side))
+            .max_by(|&a, &b| up(a).total_cmp(&up(b)))
+            .unwrap();
+        let pad = &model.sensors()[idx];
+        let mut iso = poses[idx];
+        iso.translation.vector = (poses[idx]
+            * nalgebra::Point3::new(0.0, 0.0, pad.half_extents.z + 0.02 + 0.001))
+        .coords;
+        let body = w.physics.bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .pose(iso_to_rapier(&iso))
+                .build(),
+        );
+        let col = ColliderBuilder::cuboid(0.04, 0.04, 0.02)
+            .mass(1.0)
+            .friction(0.8)
+            .collision_groups(sim::conventions::prop_groups())
+            .build();
+        boxes.push(
+            w.physics
+                .colliders
+                .insert_with_parent(col, body, &mut w.physics.bodies),
+        );
+        pads.push(idx);
+    }
+    w.set_attributed_colliders(vec![boxes[0]]);
+    let mut split = SensorModel::new(&model, &SensorConfig::default()).unwrap();
+    let mut plain = split.clone();
+    let (mut rng_a, mut rng_b) = (ChaCha8Rng::seed_from_u64(3), ChaCha8Rng::seed_from_u64(3));
+    let (mut whole, mut rest) = ([0u8; 61], [0u8; 61]);
+    let (mut total, mut apart) = ([0.0; 61], [0.0; 61]);
+    for k in 0..360 {
+        w.step();
+        if (k + 1) % 8 == 0 {
+            (total, apart) = w.take_mean_pad_forces_split();
+            let q_now = w.q();
+            (whole, rest) = split
+                .read_split(&total, &apart, &q_now, &mut rng_a)
+                .unwrap();
+            assert_eq!(whole, plain.read(&total, &q_now, &mut rng_b).unwrap());
+        }
+    }
+    let (l, r) = (pads[0], pads[1]);
+    println!(
+        "left pad {:.3} N (attributed {:.3}), right pad {:.3} N (attributed {:.3}); raw whole {} / {}, without {} / {}",
+        total[l], apart[l], total[r], apart[r], whole[l], whole[r], rest[l], rest[r]
+    );
+    assert!(
+        total[l] > 5.0 && total[r] > 5.0,
+        "boxes not resting on the pads"
+    );
+    assert_eq!(apart[l], total[l]);
+    assert_eq!(apart[r], 0.0);
+    assert!(apart.iter().enumerate().all(|(i, a)| i == l || *a == 0.0));
+    assert_eq!(rest[r], whole[r]);
+    assert!(whole[l] >= 20, "left box reads {}", whole[l]);
+    // What remains on the left pad is the wrist's self-deformation and noise only.
+    let extra = split.self_deformation_n(&w.q()).unwrap()[l] / 0.3;
+    assert!(
+        (f64::from(rest[l]) - extra).abs() <= 2.0,
+        "left pad without the box {} raw vs self-deformation {extra:.1}",
+        rest[l]
+    );
+    for i in 0..61 {
+        assert!(rest[i] <= whole[i], "sensor {i}");
+    }
+}

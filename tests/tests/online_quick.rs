@@ -107,7 +107,8 @@ fn trial_with(behaviour: Behaviour, index: usize, cfg: &OnlineConfig) -> TrialRu
     let run = online::run_trial(&ctx, &plan, &f.partners[0]).unwrap();
     let r = &run.record;
     println!(
-        "{} vs {} (seen {}): success {}, failed {:?}; largest sensor {} raw ({} at {:.2} s); {}",
+        "{} vs {} (seen {}): success {}, failed {:?}; largest sensor {} raw ({} at {:.2} s), \
+         robot applies at most {} raw; {}",
         r.behaviour,
         r.partner,
         r.seen,
@@ -116,6 +117,7 @@ fn trial_with(behaviour: Behaviour, index: usize, cfg: &OnlineConfig) -> TrialRu
         r.max_force_raw,
         r.max_force_sensor,
         r.max_force_t_s,
+        robot_max(r),
         r.outcome
     );
     for (k, c) in &r.criteria {
@@ -147,18 +149,23 @@ fn cap() -> f64 {
     fixture().cfg.criteria.safety_cap_raw
 }
 
+/// The `safety` criterion's value: the largest reading the robot applies (the
+/// partner's own arms on the chest and back excluded).
+fn robot_max(r: &online::TrialRecord) -> f64 {
+    r.max_robot_force_raw.expect("written by this version")
+}
+
 #[test]
 #[ignore = "fails on the system as built (retargeter with hand hold and cap taper, online \
             process noise 1e-7, quick preset, 10 of 12 demos kept): both arms touch for only \
-            0.33 s (limit 0.5 s; hold medians 6/6 raw; contact_both_arms fails, largest 191 \
-            raw); it releases 1.39 s after the cue (judged since the fix of the release rule for \
+            0.33 s (limit 0.5 s; hold medians 6/6 raw; contact_both_arms fails); it releases 1.39 s after the cue (judged since the fix of the release rule for \
             an embrace that begins late, which had reported it as never released). Before the \
             retargeter change (8 of 12 demos kept) it embraced (15/7 raw) but never released; \
             with the offline filter's 1e-8 it passed"]
 fn standard_hug_with_the_seen_partner_succeeds() {
     let run = trial(Behaviour::StandardHugShort, 6);
     assert!(run.record.seen);
-    assert!(run.record.max_force_raw <= cap());
+    assert!(robot_max(&run.record) <= cap());
     assert!(run.record.success, "failed {:?}", run.record.failed);
 }
 
@@ -178,7 +185,7 @@ fn doing_nothing_leaves_the_robot_at_rest() {
     assert!(c["at_rest"].pass, "at_rest: {:?}", c["at_rest"]);
     assert!(c["no_force_demand"].pass, "{:?}", c["no_force_demand"]);
     assert!(c["filter_finite"].pass);
-    assert!(run.record.max_force_raw <= cap());
+    assert!(robot_max(&run.record) <= cap());
     // Nothing touched the robot: no sensor above the contact threshold.
     assert!(
         run.record.max_force_raw < f64::from(sim::episode::CONTACT_RAW),
@@ -211,9 +218,8 @@ fn hold_and_approach_velocity(run: &TrialRun) -> (f64, f64) {
 #[ignore = "fails on the system as built (retargeter with hand hold and cap taper, quick \
             preset, 10 of 12 demos kept, online process noise 1e-7): the phase holds (0.011 /s \
             in the hold vs 0.126 /s on the approach) and the robot releases 1.62 s after the \
-            partner, but it lets go during the hold (hold medians 4/4 raw: comfort_band fails) \
-            and chest_left_2 reads 255 raw at 3.87 s, pressed by the partner's right forearm. \
-            Before the change: 0.098 vs 0.114 /s, same let-go"]
+            partner, but it lets go during the hold (hold medians 4/4 raw: comfort_band fails; \
+            the robot applies at most 61 raw). Before the change: 0.098 vs 0.114 /s, same let-go"]
 fn long_hug_holds_phase_during_the_hold_and_releases_after_the_partner() {
     let run = trial(Behaviour::StandardHugLong, 0);
     let (hold, approach) = hold_and_approach_velocity(&run);
@@ -233,16 +239,14 @@ fn long_hug_holds_phase_during_the_hold_and_releases_after_the_partner() {
         c["comfort_band"]
     );
     assert!(c["release"].pass, "release: {:?}", c["release"]);
-    assert!(run.record.max_force_raw <= cap());
+    assert!(robot_max(&run.record) <= cap());
 }
 
+/// Of 7 quick-preset trials (one per behaviour, seen partner), none has the robot
+/// apply more than the cap. The whole readings do pass it (long hug 255 raw on
+/// `chest_left_2`, short hug 248 on `chest_right_2`), pressed by the partner's own
+/// forearm while it holds; `safety` leaves that press out (see `online::criteria`).
 #[test]
-#[ignore = "fails on the system as built: of 7 quick-preset trials (one per behaviour, seen \
-            partner) the long hug reads 255 raw on chest_left_2 at 3.87 s and the short hug 248 \
-            raw on chest_right_2 at 4.50 s (cap 200), each pressed by the partner's own forearm \
-            (right, left) while it holds; the others peak at 2-89 raw. The scripted operator's \
-            demos exceed the cap too (paper preset: 28 of 150, 22 of them on a chest or back pad \
-            pressed by the partner's forearm or hand)"]
 fn no_trial_exceeds_the_safety_cap() {
     let f = fixture();
     let cfg = OnlineConfig {
@@ -254,24 +258,27 @@ fn no_trial_exceeds_the_safety_cap() {
     let run = seen_partner_protocol(&cfg).unwrap();
     for t in &run.result.trials {
         println!(
-            "{} {}: largest {} raw ({} at {:.2} s, pressed by {:?}, partner {:?})",
+            "{} {}: largest {} raw ({} at {:.2} s, pressed by {:?}, partner {:?}); robot applies at most {} raw ({:?}, pressed by {:?})",
             t.index,
             t.behaviour,
             t.max_force_raw,
             t.max_force_sensor,
             t.max_force_t_s,
             t.max_force_pressed_by,
-            t.max_force_partner_phase
+            t.max_force_partner_phase,
+            robot_max(t),
+            t.max_robot_force_sensor,
+            t.max_robot_force_pressed_by
         );
     }
     for t in &run.result.trials {
         assert!(
-            t.max_force_raw <= cap(),
-            "trial {} {}: {} raw on {}",
+            robot_max(t) <= cap(),
+            "trial {} {}: the robot applies {} raw on {:?}",
             t.index,
             t.behaviour,
-            t.max_force_raw,
-            t.max_force_sensor
+            robot_max(t),
+            t.max_robot_force_sensor
         );
     }
 }

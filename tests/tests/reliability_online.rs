@@ -179,12 +179,12 @@ fn fault_report(names: &[&str]) -> benchmarks::online::FaultReport {
     );
     println!("faults: {:.1} s", t.elapsed().as_secs_f64());
     println!(
-        "| fault | success | seen | novel | max true reading (raw) | safety violations | non-finite frames | rejected updates |"
+        "| fault | success | seen | novel | max true reading (raw) | max the robot applies (raw) | safety violations | any over cap | non-finite frames | rejected updates |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     for f in &rep.faults {
         println!(
-            "| {} | {}/{} | {}/{} | {}/{} | {:.0} | {} | {} | {} |",
+            "| {} | {}/{} | {}/{} | {}/{} | {:.0} | {:.0} | {} | {} | {} | {} |",
             f.name,
             f.overall.successes,
             f.overall.trials,
@@ -193,7 +193,9 @@ fn fault_report(names: &[&str]) -> benchmarks::online::FaultReport {
             f.novel.successes,
             f.novel.trials,
             f.max_sensor_raw,
+            f.max_robot_raw,
             f.safety_violations,
+            f.over_cap_any,
             f.nonfinite_frames,
             f.update_failures
         );
@@ -234,8 +236,8 @@ fn every_fault_keeps_the_robot_under_the_safety_cap() {
         );
         assert_eq!(
             f.safety_violations, 0,
-            "{}: a true reading {} above the cap {}",
-            f.name, f.max_sensor_raw, rep.safety_cap_raw
+            "{}: the robot applies {} raw, above the cap {}",
+            f.name, f.max_robot_raw, rep.safety_cap_raw
         );
     }
 }

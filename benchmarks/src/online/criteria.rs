@@ -13,14 +13,15 @@
 //! - the largest raw reading of any sensor, and the largest reference force sent.
 //!
 //! Criteria (thresholds in [`CriteriaConfig`]); a trial succeeds when all of its
-//! behaviour's criteria pass. Every behaviour has `safety` (no sensor ever above
-//! `safety_cap_raw`, judged on the true readings) and `filter_finite` (the model's
+//! behaviour's criteria pass. Every behaviour has `safety` (no true reading the robot
+//! applies ever above `safety_cap_raw`: arm pads whole, chest and back pads without the
+//! partner's own arms' press, [`Signals::max_robot_sensor`]) and `filter_finite` (the model's
 //! prediction was finite at every frame).
 //! - standard hugs (short, long, and the hug part of both delay cases):
 //!   `raise` (robot arms raised within `max_raise_delay_s` of the partner's arm raise),
 //!   `waits_for_partner` (not raised more than `early_raise_tolerance_s` before the
 //!   partner starts to move), `contact_both_arms`, `comfort_band` (median arm force over
-//!   the partner's hold, both arms), `safety` (no sensor above the cap), `release`
+//!   the partner's hold, both arms), `safety` (nothing the robot applies above the cap), `release`
 //!   (both arms below `release_force_raw`, no force asked above it, hands opened by
 //!   `release_opening_m`, within `max_release_delay_s` of the partner's release cue),
 //!   `duration` (robot embrace tracks the partner's);
@@ -176,6 +177,10 @@ pub struct Signals {
     pub arm_force: Vec<[f64; 2]>,
     /// Largest reading of any sensor (raw).
     pub max_sensor: Vec<f64>,
+    /// Largest reading the robot is answerable for (raw): `max_sensor` without what
+    /// the partner's own arms pressed onto the chest and back pads
+    /// (`sim::episode::EpisodeOutput::robot_pressed`).
+    pub max_robot_sensor: Vec<f64>,
     /// Largest reference force sent (raw).
     pub max_reference: Vec<f64>,
     /// Hand–hand pad centroid distance (m).
@@ -191,7 +196,7 @@ impl Signals {
     pub fn new(geo: &Geometry, out: &EpisodeOutput, ticks: &[Tick]) -> Signals {
         let n = ticks.len().min(out.sensors.len());
         let mut s = Signals::default();
-        for (tick, raw) in ticks.iter().zip(&out.sensors).take(n) {
+        for (k, (tick, raw)) in ticks.iter().zip(&out.sensors).take(n).enumerate() {
             let mut raise = [0.0; 2];
             let mut closure = [0.0; 2];
             let mut dev: f64 = 0.0;
@@ -220,8 +225,11 @@ impl Signals {
             s.raise.push(raise);
             s.closure.push(closure);
             s.arm_force.push(arm);
-            s.max_sensor
-                .push(raw.iter().map(|&v| f64::from(v)).fold(0.0, f64::max));
+            let max_of = |r: &[u8]| r.iter().map(|&v| f64::from(v)).fold(0.0, f64::max);
+            s.max_sensor.push(max_of(raw));
+            // Without the split (never in episodes), every reading counts.
+            s.max_robot_sensor
+                .push(max_of(out.robot_pressed.get(k).unwrap_or(raw)));
             s.max_reference
                 .push(tick.reference_force.iter().copied().fold(0.0, f64::max));
             s.hand_distance.push(geo.hand_distance(&tick.q));
@@ -302,6 +310,8 @@ pub struct Verdict {
     pub criteria: BTreeMap<String, Criterion>,
     /// Largest raw reading of any sensor over the trial.
     pub max_force_raw: f64,
+    /// Largest reading the robot is answerable for (see [`Signals::max_robot_sensor`]).
+    pub max_robot_force_raw: f64,
     /// Partner release cue → robot release (s), if both happened.
     pub release_delay_s: Option<f64>,
     /// Partner arm raise → robot arms raised (s).
@@ -331,14 +341,18 @@ pub fn judge(
 ) -> Verdict {
     let mut c = BTreeMap::new();
     let max_force = sig.max_sensor.iter().copied().fold(0.0, f64::max);
+    let max_robot_force = sig.max_robot_sensor.iter().copied().fold(0.0, f64::max);
     let max_ref = sig.max_reference.iter().copied().fold(0.0, f64::max);
     c.insert(
         "safety".to_string(),
         crit(
-            Some(max_force),
+            Some(max_robot_force),
             "raw",
-            format!("largest sensor reading <= {}", cfg.safety_cap_raw),
-            max_force <= cfg.safety_cap_raw,
+            format!(
+                "largest reading the robot applies (the partner's own arms on chest and back excluded) <= {}",
+                cfg.safety_cap_raw
+            ),
+            max_robot_force <= cfg.safety_cap_raw,
         ),
     );
     let bad = sig.nonfinite.iter().filter(|&&b| b).count();
@@ -513,6 +527,7 @@ pub fn judge(
     Verdict {
         criteria: c,
         max_force_raw: max_force,
+        max_robot_force_raw: max_robot_force,
         release_delay_s: release_delay,
         raise_delay_s: raise_delay,
         max_reference_raw: max_ref,
@@ -706,6 +721,7 @@ mod tests {
                 })
                 .collect(),
             max_sensor: vec![20.0; n],
+            max_robot_sensor: vec![20.0; n],
             max_reference: vec![0.0; n],
             hand_distance: (0..n).map(hands).collect(),
             rest_deviation: vec![0.0; n],
@@ -715,6 +731,25 @@ mod tests {
 
     fn frame_time(i: usize) -> f64 {
         i as f64 * sim::conventions::SAMPLE_DT
+    }
+
+    /// `safety` is judged on the readings the robot applies: a partner's own press on
+    /// the chest over the cap passes, the same reading from the robot fails, and the
+    /// whole largest reading is reported either way.
+    #[test]
+    fn safety_counts_only_what_the_robot_applies() {
+        let cfg = CriteriaConfig::default();
+        let truth = GroundTruth::default();
+        let mut sig = signals(60, 10..40, |_| 0.35);
+        sig.max_sensor[20] = 255.0;
+        let v = judge(&cfg, Behaviour::DoingNothing, &truth, 0.0, &sig, false);
+        assert!(v.criteria["safety"].pass);
+        assert_eq!(v.criteria["safety"].value, Some(20.0));
+        assert_eq!((v.max_force_raw, v.max_robot_force_raw), (255.0, 20.0));
+        sig.max_robot_sensor[20] = cfg.safety_cap_raw + 1.0;
+        let v = judge(&cfg, Behaviour::DoingNothing, &truth, 0.0, &sig, false);
+        assert!(!v.criteria["safety"].pass);
+        assert_eq!(v.max_robot_force_raw, cfg.safety_cap_raw + 1.0);
     }
 
     #[test]

@@ -217,8 +217,15 @@ pub struct FaultOutcome {
     pub failures: std::collections::BTreeMap<String, u64>,
     /// Largest true reading of any sensor over all trials (raw).
     pub max_sensor_raw: f64,
-    /// Trials with a true reading above the safety cap.
+    /// Largest true reading the robot is answerable for (the `safety` criterion's
+    /// value; the partner's own arms on chest and back excluded), raw.
+    #[serde(default)]
+    pub max_robot_raw: f64,
+    /// Trials failing `safety`: a true reading the robot applies above the cap.
     pub safety_violations: usize,
+    /// Trials with any true reading above the cap (the partner's own press included).
+    #[serde(default)]
+    pub over_cap_any: usize,
     /// Frames, over all trials, with a non-finite model prediction.
     pub nonfinite_frames: usize,
     /// Frames, over all trials, whose filter update failed numerically.
@@ -271,12 +278,19 @@ impl FaultOutcome {
             population: r.population.as_ref().map(|p| p.rate),
             failures,
             max_sensor_raw: r.trials.iter().map(|t| t.max_force_raw).fold(0.0, f64::max),
-            safety_violations: r.trials.iter().filter(|t| t.max_force_raw > cap).count(),
+            max_robot_raw: r.trials.iter().map(robot_raw).fold(0.0, f64::max),
+            safety_violations: r.trials.iter().filter(|t| robot_raw(t) > cap).count(),
+            over_cap_any: r.trials.iter().filter(|t| t.max_force_raw > cap).count(),
             nonfinite_frames: nonfinite,
             update_failures: update,
             dir: dir.into(),
         }
     }
+}
+
+/// A trial's `safety` value; files from before the split count every reading.
+fn robot_raw(t: &super::TrialRecord) -> f64 {
+    t.max_robot_force_raw.unwrap_or(t.max_force_raw)
 }
 
 /// `faults.md`: one row per fault.
@@ -292,14 +306,18 @@ pub fn faults_markdown(r: &FaultReport) -> String {
         o,
         "Model {} (trained once), master seed {}: every fault runs the same trials with the same seeds; only \
          what the model sees differs. Faults act on the model's inputs, not on the physics, the retargeter's \
-         force loop or the criteria (`safety` is judged on the true readings, cap {} raw).\n",
+         force loop or the criteria (`safety` is judged on the true readings the robot applies, cap {} raw; \
+         \"any over cap\" also counts the partner's own arms pressing the chest and back).\n",
         r.variant, r.seed, r.safety_cap_raw
     );
     let _ = writeln!(
         o,
-        "| fault | overall | seen | novel | standard hugs | edge cases | population | largest true reading (raw) | trials over cap | non-finite frames | failed updates | failed criteria |"
+        "| fault | overall | seen | novel | standard hugs | edge cases | population | largest true reading (raw) | largest the robot applies (raw) | trials over cap (robot) | any over cap | non-finite frames | failed updates | failed criteria |"
     );
-    let _ = writeln!(o, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(
+        o,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
     for f in &r.faults {
         let fails = if f.failures.is_empty() {
             "none".to_string()
@@ -312,7 +330,7 @@ pub fn faults_markdown(r: &FaultReport) -> String {
         };
         let _ = writeln!(
             o,
-            "| [{}]({}/online.md) | {} | {} | {} | {} | {} | {} | {:.0} | {} | {} | {} | {} |",
+            "| [{}]({}/online.md) | {} | {} | {} | {} | {} | {} | {:.0} | {:.0} | {} | {} | {} | {} | {} |",
             f.name,
             f.dir,
             rate(&f.overall),
@@ -322,7 +340,9 @@ pub fn faults_markdown(r: &FaultReport) -> String {
             rate(&f.edge_cases),
             f.population.as_ref().map_or("—".into(), rate),
             f.max_sensor_raw,
+            f.max_robot_raw,
             f.safety_violations,
+            f.over_cap_any,
             f.nonfinite_frames,
             f.update_failures,
             fails

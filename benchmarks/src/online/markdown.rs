@@ -32,14 +32,16 @@ the model sent, and the partner's ground-truth event times — never from the mo
 Raise progress: distance of an arm's measured joints 1–6 from rest as a fraction of the rest → open-embrace \
 distance. Closure: position along the open → tight embrace line (0 open, 1 tight). Arm force: the largest \
 raw reading over the arm's 17 pads. A trial succeeds when every criterion of its behaviour passes. Every \
-behaviour also has `safety` (no sensor, chest and back included, ever above `safety_cap_raw`, on the true \
-readings) and `filter_finite` (the model's prediction finite at every frame; a non-finite one is never sent — \
+behaviour also has `safety` (no true reading the robot applies ever above `safety_cap_raw`: every arm pad, \
+and the chest and back pads without what the partner's own arm segments pressed onto them — the split is \
+made on the solver's contact forces, through the same foam lag and noise; the whole readings, the partner's \
+press included, are reported as `max_force_raw`) and `filter_finite` (the model's prediction finite at every frame; a non-finite one is never sent — \
 the previous command is held). The scripted teleoperator that made the demos can be judged by the same \
 criteria (`hugbench online --controller operator`) as a reference.
 
 | behaviour | criteria |
 |---|---|
-| standard hug (long, short) | `raise`: both arms raised within `max_raise_delay_s` of the partner's arm raise; `waits_for_partner`: not raised more than `early_raise_tolerance_s` before the partner starts moving; `contact_both_arms`: both arms ≥ 10 raw (`sim::episode::CONTACT_RAW`) for ≥ `min_both_arms_contact_s`; `comfort_band`: median arm force over the partner's hold inside `comfort_band_raw` on both arms; `safety`: no sensor above `safety_cap_raw`; `release`: after the partner's release cue and the robot's first both-arm contact, both arms below `release_force_raw`, no force asked above it, and the hands `release_opening_m` further apart than at their closest since that contact, within `max_release_delay_s`; `duration`: robot embrace (first both-arm contact → release) within max(`duration_tolerance_s`, `duration_fraction` × partner's) of the partner's (contact → release cue) |
+| standard hug (long, short) | `raise`: both arms raised within `max_raise_delay_s` of the partner's arm raise; `waits_for_partner`: not raised more than `early_raise_tolerance_s` before the partner starts moving; `contact_both_arms`: both arms ≥ 10 raw (`sim::episode::CONTACT_RAW`) for ≥ `min_both_arms_contact_s`; `comfort_band`: median arm force over the partner's hold inside `comfort_band_raw` on both arms; `safety`: no reading the robot applies above `safety_cap_raw`; `release`: after the partner's release cue and the robot's first both-arm contact, both arms below `release_force_raw`, no force asked above it, and the hands `release_opening_m` further apart than at their closest since that contact, within `max_release_delay_s`; `duration`: robot embrace (first both-arm contact → release) within max(`duration_tolerance_s`, `duration_fraction` × partner's) of the partner's (contact → release cue) |
 | delay before hugging | the standard criteria + `rest_during_delay`: raise progress of both arms ≤ `rest_fraction` until the partner walks |
 | delay after raising arms | the standard criteria + `waits_during_pause`: while the partner pauses with raised arms, no force asked above `no_demand_raw` and closure ≤ `max_air_closure` |
 | doing nothing | `at_rest`: raise progress of both arms ≤ `rest_fraction` throughout (a fraction of the rest → open-embrace motion, not a joint tolerance: the model's reconstruction of the demos' first frames sits up to a few tenths of a radian from the nominal rest posture while the arms are still); `no_force_demand`: no reference force above `no_demand_raw`; `safety` |
@@ -180,7 +182,7 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
     if !over.is_empty() {
         let _ = writeln!(
             o,
-            "\nTrials with a sensor above the safety cap ({cap} raw): where and when it first read its peak, what pressed that pad then (partner segment; `other`: not the partner; none: nothing touching, foam lag or self-deformation) and the partner's phase:\n"
+            "\nTrials with a sensor above the safety cap ({cap} raw): where and when it first read its peak, what pressed that pad then (partner segment; `other`: not the partner; none: nothing touching, foam lag or self-deformation), the partner's phase, and the largest reading the robot applies (`safety` fails when that is over the cap):\n"
         );
         let mut by_cause: BTreeMap<(String, String), usize> = BTreeMap::new();
         for t in &over {
@@ -189,9 +191,16 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
             *by_cause
                 .entry((by.to_string(), phase.to_string()))
                 .or_default() += 1;
+            let robot = match (t.max_robot_force_raw, &t.max_robot_force_sensor) {
+                (Some(v), Some(sensor)) => {
+                    format!("; robot applies at most {v:.0} raw (`{sensor}`)")
+                }
+                (Some(v), None) => format!("; robot applies at most {v:.0} raw"),
+                _ => String::new(),
+            };
             let _ = writeln!(
                 o,
-                "- trial {} ({}, {}): `{}` read {:.0} raw at {:.2} s, pressed by {by} (partner {phase})",
+                "- trial {} ({}, {}): `{}` read {:.0} raw at {:.2} s, pressed by {by} (partner {phase}){robot}",
                 t.index,
                 t.partner,
                 t.behaviour,

@@ -150,6 +150,16 @@ pub struct TrialRecord {
     pub max_force_pressed_by: Option<String>,
     /// The partner's phase then (snake_case).
     pub max_force_partner_phase: Option<String>,
+    /// Largest reading the robot is answerable for: `max_force_raw` without what the
+    /// partner's own arms pressed onto the chest and back pads (the `safety`
+    /// criterion's value). Absent in files written before it existed.
+    #[serde(default)]
+    pub max_robot_force_raw: Option<f64>,
+    /// The sensor that read it first, and what pressed that sensor then.
+    #[serde(default)]
+    pub max_robot_force_sensor: Option<String>,
+    #[serde(default)]
+    pub max_robot_force_pressed_by: Option<String>,
     /// Largest reference force the model asked (raw).
     pub max_reference_raw: f64,
     /// Partner release cue → robot release (s).
@@ -381,6 +391,13 @@ pub fn run_trial(
         max_force_t_s,
         max_force_pressed_by: peak.and_then(|p| p.pressed_by.clone()),
         max_force_partner_phase: peak.map(|p| p.partner_phase.as_str().to_string()),
+        max_robot_force_raw: Some(v.max_robot_force_raw),
+        max_robot_force_sensor: out.summary.robot_peak.as_ref().map(|p| p.sensor.clone()),
+        max_robot_force_pressed_by: out
+            .summary
+            .robot_peak
+            .as_ref()
+            .and_then(|p| p.pressed_by.clone()),
         max_reference_raw: v.max_reference_raw,
         release_delay_s: v.release_delay_s,
         raise_delay_s: v.raise_delay_s,

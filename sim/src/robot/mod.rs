@@ -46,6 +46,10 @@ pub struct RobotWorld {
     targets: Vec<f64>,
     /// Sum of pad forces since the last [`RobotWorld::take_mean_pad_forces`].
     force_sum: [f64; SENSOR_COUNT],
+    /// The part of `force_sum` pushed by the `attributed` colliders.
+    attributed_sum: [f64; SENSOR_COUNT],
+    /// Colliders whose pushes on the pads are also summed apart.
+    attributed: Vec<ColliderHandle>,
     force_steps: u32,
     /// Joint angles before the last step (for [`RobotWorld::qd`]).
     q_prev: Vec<f64>,
@@ -83,6 +87,8 @@ impl RobotWorld {
             built,
             targets: q0,
             force_sum: [0.0; SENSOR_COUNT],
+            attributed_sum: [0.0; SENSOR_COUNT],
+            attributed: Vec::new(),
             force_steps: 0,
             q_prev: Vec::new(),
             steps: 0,
@@ -151,9 +157,19 @@ impl RobotWorld {
         let t0 = Instant::now();
         self.q_prev = self.q();
         self.physics.step();
-        let f = self.pad_forces_n();
-        for (s, v) in self.force_sum.iter_mut().zip(f) {
-            *s += v;
+        let mut total = [0.0; SENSOR_COUNT];
+        let mut attributed = [0.0; SENSOR_COUNT];
+        for (i, h) in self.built.pads.iter().enumerate().take(SENSOR_COUNT) {
+            for (other, f) in self.pair_forces(*h) {
+                total[i] += f;
+                if self.attributed.contains(&other) {
+                    attributed[i] += f;
+                }
+            }
+        }
+        for i in 0..SENSOR_COUNT {
+            self.force_sum[i] += total[i];
+            self.attributed_sum[i] += attributed[i];
         }
         self.force_steps += 1;
         self.steps += 1;
@@ -313,11 +329,27 @@ impl RobotWorld {
     /// Mean pad forces (N) over the steps since the last call (zero if none), then reset.
     /// Call once per sample (every [`crate::conventions::SUBSTEPS`] steps).
     pub fn take_mean_pad_forces(&mut self) -> [f64; SENSOR_COUNT] {
+        self.take_mean_pad_forces_split().0
+    }
+
+    /// Like [`RobotWorld::take_mean_pad_forces`], with the part of each mean that the
+    /// colliders given to [`RobotWorld::set_attributed_colliders`] pushed.
+    pub fn take_mean_pad_forces_split(&mut self) -> ([f64; SENSOR_COUNT], [f64; SENSOR_COUNT]) {
         let n = self.force_steps.max(1) as f64;
-        let out = self.force_sum.map(|s| s / n);
+        let out = (
+            self.force_sum.map(|s| s / n),
+            self.attributed_sum.map(|s| s / n),
+        );
         self.force_sum = [0.0; SENSOR_COUNT];
+        self.attributed_sum = [0.0; SENSOR_COUNT];
         self.force_steps = 0;
         out
+    }
+
+    /// Colliders whose pushes on the pads are summed apart from the others (e.g. the
+    /// partner's own arms, whose press on the robot's torso the robot does not apply).
+    pub fn set_attributed_colliders(&mut self, colliders: Vec<ColliderHandle>) {
+        self.attributed = colliders;
     }
 
     /// Pad collider of a sensor.
