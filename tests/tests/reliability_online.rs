@@ -218,14 +218,14 @@ fn faults_keep_the_filter_finite() {
     }
 }
 
-/// Every fault preset: no true reading above the safety cap. KNOWN TO FAIL (see the
-/// issue-5 report): on this small protocol (a dataset of 8 demos, 5 kept) three
-/// presets pass the cap.
+/// Every fault preset: no true reading the robot applies above the safety cap (the
+/// `safety` criterion). KNOWN TO FAIL on this small protocol (a dataset of 8 demos, 5
+/// kept): three presets have the robot itself pass the cap.
 #[test]
 #[ignore = "known failure (retargeter with hand hold and cap taper, online filter process noise \
-            1e-7): dead_back 204 raw, occlusion_1s 255, occlusion_3s 255; without a fault and \
-            under the other presets 80-157 raw. (Old retargeter: 255 raw without a fault, 228-255 \
-            with)"]
+            1e-7): the robot applies 204 raw under dead_back and 255 under occlusion_1s and \
+            occlusion_3s; without a fault and under the other presets 48-108 raw (whole readings \
+            80-157: the partner's own arms on the chest account for the difference)"]
 fn every_fault_keeps_the_robot_under_the_safety_cap() {
     let rep = fault_report(&benchmarks::online::Faults::PRESETS);
     for f in &rep.faults {
