@@ -23,7 +23,8 @@
 //!    [`OperatorConfig::force_time_constant_s`], plus slowly varying noise, capped at
 //!    [`OperatorConfig::max_force_raw`].
 //! 4. Cue: the partner's pressure falls below [`OperatorConfig::release_fraction`] of
-//!    its peak (after [`OperatorConfig::min_hold_s`]), or the partner moves away
+//!    its peak (after [`OperatorConfig::min_hold_s`]; the peak of a steady press, see
+//!    [`OperatorConfig::steady_pressure_s`]), or the partner moves away
 //!    past the contact distance by [`OperatorConfig::retreat_margin_m`] → release:
 //!    forces to zero, arms open back to the open posture, then down to rest.
 //!
@@ -114,6 +115,13 @@ pub struct OperatorConfig {
     pub release_fraction: f64,
     /// Shortest squeeze before a release cue counts (s).
     pub min_hold_s: f64,
+    /// A pressure drop means the partner lets go only once the partner has pressed
+    /// steadily — perceived pressure at or above `contact_raw` without a break — for
+    /// this long during the squeeze; the peak it is compared with is taken over those
+    /// steady stretches only. A brief bump while the arms settle (a forearm knocking
+    /// the chest and sliding off) is not an embrace, and its end is no release cue: the
+    /// operator then waits for the partner to move away (s).
+    pub steady_pressure_s: f64,
     /// Partner moving this far beyond its contact distance also means release (m).
     pub retreat_margin_m: f64,
     /// Time to open the arms back to the open posture on release (s).
@@ -141,6 +149,7 @@ impl Default for OperatorConfig {
             force_noise_time_s: 0.5,
             release_fraction: 0.35,
             min_hold_s: 0.5,
+            steady_pressure_s: 1.5,
             retreat_margin_m: 0.08,
             open_duration_s: 0.8,
             lower_duration_s: 1.0,
@@ -235,6 +244,13 @@ impl OperatorConfig {
             "",
         )?;
         check_range("operator.min_hold_s", self.min_hold_s, 0.0, 20.0, "s")?;
+        check_range(
+            "operator.steady_pressure_s",
+            self.steady_pressure_s,
+            0.0,
+            20.0,
+            "s",
+        )?;
         check_range(
             "operator.retreat_margin_m",
             self.retreat_margin_m,
@@ -400,7 +416,10 @@ pub struct ScriptedOperator {
     /// Per-arm: does the arm feel the partner this frame.
     arm_contact: [bool; 2],
     pressure: f64,
+    /// Largest perceived pressure while the partner pressed steadily.
     peak_pressure: f64,
+    /// How long the perceived pressure has been at or above contact without a break.
+    steady_s: f64,
     back_touched: bool,
     /// An arm pad read contact since the arms went up (the partner met the open arms).
     arms_touched: bool,
@@ -454,6 +473,7 @@ impl ScriptedOperator {
             arm_contact: [false; 2],
             pressure: 0.0,
             peak_pressure: 0.0,
+            steady_s: 0.0,
             back_touched: false,
             arms_touched: false,
             closest_open_m: f64::INFINITY,
@@ -596,7 +616,15 @@ impl ScriptedOperator {
                 }
             }
             OperatorPhase::Squeezing => {
-                self.peak_pressure = self.peak_pressure.max(self.pressure);
+                if self.pressure >= cfg.contact_raw {
+                    self.steady_s += dt;
+                } else {
+                    self.steady_s = 0.0;
+                }
+                if self.steady_s >= cfg.steady_pressure_s {
+                    self.peak_pressure = self.peak_pressure.max(self.pressure);
+                }
+                // Without a steady press (peak 0) a drop is no cue.
                 let weak = self.pressure < cfg.release_fraction * self.peak_pressure;
                 let retreat =
                     distance.is_some_and(|d| d > self.contact_distance_m + cfg.retreat_margin_m);

@@ -290,3 +290,85 @@ fn partner_stopped_by_the_open_arms_is_embraced_and_one_walking_off_is_let_go() 
     );
     assert_eq!(left.phase(), OperatorPhase::Done);
 }
+
+/// A partner who walks in to 0.3 m and stays until `leave_s`, then backs away at
+/// 0.5 m/s; its chest and back press `press` raw over `press_s`. Arm pads read 40
+/// while the operator closes or squeezes and the partner is still there.
+fn hold_script(
+    model: &RobotModel,
+    cfg: &OperatorConfig,
+    press_s: std::ops::Range<f64>,
+    leave_s: f64,
+) -> ScriptedOperator {
+    let chest = indices(model, "chest");
+    let back = indices(model, "back");
+    let arms: Vec<usize> = Channel::ALL
+        .iter()
+        .flat_map(|c| model.channel_sensors(*c))
+        .collect();
+    let mut op = ScriptedOperator::new(model, cfg, 5).expect("operator");
+    for k in 0..(14.0 / SAMPLE_DT) as usize {
+        let t = (k + 1) as f64 * SAMPLE_DT;
+        let d = if t < leave_s {
+            (2.0 - 0.5 * t).max(0.3)
+        } else {
+            0.3 + 0.5 * (t - leave_s)
+        };
+        let mut s = [0u8; 61];
+        if press_s.contains(&t) {
+            for &i in chest.iter().chain(&back) {
+                s[i] = 120;
+            }
+        }
+        if matches!(
+            op.phase(),
+            OperatorPhase::Closing | OperatorPhase::Squeezing
+        ) && t < leave_s + 0.2
+        {
+            for &i in &arms {
+                s[i] = 40;
+            }
+        }
+        op.tick(&obs(model, k, d, s)).expect("tick");
+    }
+    op
+}
+
+/// A bump on the torso pads while the arms settle (0.7 s) is no embrace: its end does
+/// not cue the release, the partner walking away does. A steady press that stops
+/// while the partner stays cues it as before.
+#[test]
+fn only_the_end_of_a_steady_press_cues_the_release() {
+    let model = RobotModel::builtin().expect("model");
+    let cfg = OperatorConfig {
+        style_spread: 0.0,
+        ..OperatorConfig::default()
+    };
+    let bump = hold_script(&model, &cfg, 4.0..4.7, 10.0);
+    let ev = bump.events();
+    let release = ev.release_s.expect("releases");
+    println!(
+        "bump 4.0-4.7 s, partner leaves at 10 s: squeeze {:?}, release {release:.2} s",
+        ev.squeeze_s
+    );
+    assert!(ev.squeeze_s.is_some_and(|s| s < 4.7));
+    // 8 cm back at 0.5 m/s is 0.16 s after 10 s, plus the reaction delay.
+    assert!(
+        (release - (10.16 + cfg.reaction_delay_s)).abs() <= 3.0 * SAMPLE_DT,
+        "release at {release}"
+    );
+    // The old rule (any pressure peak) let go during the hold.
+    let eager = OperatorConfig {
+        steady_pressure_s: 0.0,
+        ..cfg.clone()
+    };
+    let old = hold_script(&model, &eager, 4.0..4.7, 10.0);
+    let early = old.events().release_s.expect("releases");
+    println!("same bump without the steady-press rule: release {early:.2} s");
+    assert!(early < 6.0, "release at {early}");
+    // A steady press from 4 to 8 s ending while the partner stays: released within 1 s.
+    let steady = hold_script(&model, &cfg, 4.0..8.0, 12.0);
+    let release = steady.events().release_s.expect("releases");
+    println!("steady press 4-8 s: release {release:.2} s");
+    assert!(release > 8.0 && release < 9.0, "release at {release}");
+}
