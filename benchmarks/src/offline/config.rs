@@ -18,11 +18,31 @@ use crate::error::{Error, Result};
 /// 10.8 at 1e4, 0.135 / 11.9 at 1e5; training mean trajectory 0.154 / 15.5).
 pub const HUG_R_FLOOR: f64 = 1.0e4;
 
+/// Basis of the joint DoFs in the hug models: 16 Gaussians of variance 0.01 per joint,
+/// instead of the default 8 of variance 0.05 that pose and sensor DoFs keep.
+///
+/// The robot's arms rest for the first ~10 % of a demonstration and then rise; 8 wide
+/// functions cannot hold that plateau (the prior mean of left joint 1 read −0.11 rad at
+/// φ = 0 and −0.65 at φ = 0.1 against −0.35 and −0.47 in the quick-preset demos; with
+/// 16 × 0.01: −0.35 and −0.50), so a model watching a partner who stands still
+/// commands a partial raise. Joints are controlled DoFs, masked from the update: the
+/// phase, the forces and every other DoF's estimate are unchanged by it. Chosen on
+/// Table I of a paper-preset dataset generated with seed 2021 (Group + OLS joint MAE
+/// at ℓ = 0 / 0.05 / 0.1: 0.1153 / 0.1491 / 0.2069 rad with 8 × 0.05, 0.1066 / 0.1477 /
+/// 0.2112 with 12 × 0.02, 0.1016 / 0.1446 / 0.2102 with 16 × 0.01); state dimension
+/// +96 (Group + OLS 358 → 454).
+pub const HUG_JOINT_BASIS: (usize, f64) = (16, 0.01);
+
 /// The BIP configuration hug experiments start from: bip's defaults with
-/// [`HUG_R_FLOOR`].
+/// [`HUG_R_FLOOR`] and [`HUG_JOINT_BASIS`] for the joints.
 pub fn hug_bip_config() -> bip::BipConfig {
     bip::BipConfig {
         r_floor: HUG_R_FLOOR,
+        kind_bases: vec![bip::KindBasis {
+            kind: bip::DofKind::Joint,
+            count: HUG_JOINT_BASIS.0,
+            variance: HUG_JOINT_BASIS.1,
+        }],
         ..bip::BipConfig::default()
     }
 }

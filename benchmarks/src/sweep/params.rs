@@ -139,14 +139,14 @@ impl Registry {
                 Kind::Int,
                 2.0,
                 100.0,
-                "Gaussian basis functions per DoF (count)",
+                "Gaussian basis functions per DoF without a kind basis: pose and sensors; joints keep theirs (count)",
             ),
             p(
                 "basis_width",
                 Kind::Float,
                 1e-4,
                 1.0,
-                "Gaussian basis variance over phase (phase²)",
+                "Gaussian basis variance over phase, same DoFs as basis_count (phase²)",
             ),
             p(
                 "mi_threshold",
