@@ -37,6 +37,19 @@ fn script(
     seconds: f64,
     press: u8,
 ) -> Vec<(f64, OperatorPhase, [f64; 8], [f64; 12])> {
+    scripted(model, op, seconds, (4.0..7.0, press), 7.0)
+}
+
+/// A partner who walks in from 2.0 m at 0.5 m/s to 0.3 m and stays until `leave_s`,
+/// then backs away at 0.5 m/s; its chest and back read `press.1` raw over `press.0`.
+/// Arm pads read 40 while the operator closes or squeezes, until 0.2 s after `leave_s`.
+fn scripted(
+    model: &RobotModel,
+    op: &mut ScriptedOperator,
+    seconds: f64,
+    press: (std::ops::Range<f64>, u8),
+    leave_s: f64,
+) -> Vec<(f64, OperatorPhase, [f64; 8], [f64; 12])> {
     let chest = indices(model, "chest");
     let back = indices(model, "back");
     let arms: Vec<usize> = Channel::ALL
@@ -47,21 +60,21 @@ fn script(
     let frames = (seconds / SAMPLE_DT) as usize;
     for k in 0..frames {
         let t = (k + 1) as f64 * SAMPLE_DT;
-        let d = if t < 7.0 {
+        let d = if t < leave_s {
             (2.0 - 0.5 * t).max(0.3)
         } else {
-            0.3 + 0.5 * (t - 7.0)
+            0.3 + 0.5 * (t - leave_s)
         };
         let mut s = [0u8; 61];
-        if (4.0..7.0).contains(&t) {
+        if press.0.contains(&t) {
             for &i in chest.iter().chain(&back) {
-                s[i] = press;
+                s[i] = press.1;
             }
         }
         if matches!(
             op.phase(),
             OperatorPhase::Closing | OperatorPhase::Squeezing
-        ) && t < 7.2
+        ) && t < leave_s + 0.2
         {
             for &i in &arms {
                 s[i] = 40;
@@ -291,46 +304,15 @@ fn partner_stopped_by_the_open_arms_is_embraced_and_one_walking_off_is_let_go() 
     assert_eq!(left.phase(), OperatorPhase::Done);
 }
 
-/// A partner who walks in to 0.3 m and stays until `leave_s`, then backs away at
-/// 0.5 m/s; its chest and back press `press` raw over `press_s`. Arm pads read 40
-/// while the operator closes or squeezes and the partner is still there.
+/// 14 s of [`scripted`] with a 120-raw press over `press_s`; the operator afterwards.
 fn hold_script(
     model: &RobotModel,
     cfg: &OperatorConfig,
     press_s: std::ops::Range<f64>,
     leave_s: f64,
 ) -> ScriptedOperator {
-    let chest = indices(model, "chest");
-    let back = indices(model, "back");
-    let arms: Vec<usize> = Channel::ALL
-        .iter()
-        .flat_map(|c| model.channel_sensors(*c))
-        .collect();
     let mut op = ScriptedOperator::new(model, cfg, 5).expect("operator");
-    for k in 0..(14.0 / SAMPLE_DT) as usize {
-        let t = (k + 1) as f64 * SAMPLE_DT;
-        let d = if t < leave_s {
-            (2.0 - 0.5 * t).max(0.3)
-        } else {
-            0.3 + 0.5 * (t - leave_s)
-        };
-        let mut s = [0u8; 61];
-        if press_s.contains(&t) {
-            for &i in chest.iter().chain(&back) {
-                s[i] = 120;
-            }
-        }
-        if matches!(
-            op.phase(),
-            OperatorPhase::Closing | OperatorPhase::Squeezing
-        ) && t < leave_s + 0.2
-        {
-            for &i in &arms {
-                s[i] = 40;
-            }
-        }
-        op.tick(&obs(model, k, d, s)).expect("tick");
-    }
+    scripted(model, &mut op, 14.0, (press_s, 120), leave_s);
     op
 }
 
