@@ -161,6 +161,9 @@ pub struct PooledSetting {
     pub overall: Rate,
     /// Successes / trials of each replicate, in grid order, with its replicate values.
     pub replicates: Vec<(BTreeMap<String, Value>, u64, u64)>,
+    /// Population-mode trials summed over the replicates (settings with `population`).
+    #[serde(default)]
+    pub population: Option<Rate>,
 }
 
 fn count(result: &Json, key: &str) -> Result<u64> {
@@ -171,10 +174,27 @@ fn count(result: &Json, key: &str) -> Result<u64> {
         .ok_or_else(|| Error::arg("sweep point", format!("result has no overall.{key}")))
 }
 
+/// The population's (successes, trials), when the point ran one.
+fn population_count(result: &Json) -> Result<Option<(u64, u64)>> {
+    match result.get("population") {
+        None | Some(Json::Null) => Ok(None),
+        Some(p) => {
+            let get = |key: &str| {
+                p.get(key).and_then(Json::as_u64).ok_or_else(|| {
+                    Error::arg("sweep point", format!("result has no population.{key}"))
+                })
+            };
+            Ok(Some((get("successes")?, get("trials")?)))
+        }
+    }
+}
+
 /// Sums each setting's protocol trials over the replicate axes ([`REPLICATE_AXES`]),
 /// settings in grid order of their first point.
 pub fn pooled(points: &[PointRecord]) -> Result<Vec<PooledSetting>> {
-    let mut out: Vec<(PooledSetting, u64, u64)> = Vec::new();
+    // Per setting: the record, protocol (successes, trials), population's if any.
+    type Sums = (PooledSetting, u64, u64, Option<(u64, u64)>);
+    let mut out: Vec<Sums> = Vec::new();
     for p in points {
         let (setting, replicate): (BTreeMap<_, _>, BTreeMap<_, _>) = p
             .params
@@ -182,7 +202,8 @@ pub fn pooled(points: &[PointRecord]) -> Result<Vec<PooledSetting>> {
             .map(|(k, v)| (k.clone(), *v))
             .partition(|(k, _)| !REPLICATE_AXES.contains(&k.as_str()));
         let (s, n) = (count(&p.result, "successes")?, count(&p.result, "trials")?);
-        let i = match out.iter().position(|(x, _, _)| x.params == setting) {
+        let pop = population_count(&p.result)?;
+        let i = match out.iter().position(|(x, ..)| x.params == setting) {
             Some(i) => i,
             None => {
                 out.push((
@@ -190,9 +211,11 @@ pub fn pooled(points: &[PointRecord]) -> Result<Vec<PooledSetting>> {
                         params: setting,
                         overall: Rate::new(0, 0)?,
                         replicates: Vec::new(),
+                        population: None,
                     },
                     0,
                     0,
+                    None,
                 ));
                 out.len() - 1
             }
@@ -201,10 +224,15 @@ pub fn pooled(points: &[PointRecord]) -> Result<Vec<PooledSetting>> {
         e.0.replicates.push((replicate, s, n));
         e.1 += s;
         e.2 += n;
+        if let Some((ps, pn)) = pop {
+            let (a, b) = e.3.unwrap_or((0, 0));
+            e.3 = Some((a + ps, b + pn));
+        }
     }
     out.into_iter()
-        .map(|(mut p, s, n)| {
+        .map(|(mut p, s, n, pop)| {
             p.overall = Rate::new(s, n)?;
+            p.population = pop.map(|(s, n)| Rate::new(s, n)).transpose()?;
             Ok(p)
         })
         .collect()
@@ -220,7 +248,8 @@ pub fn pooled_markdown(settings: &[PooledSetting]) -> String {
          datasets generated with those seeds; `seed`: trial seeds). Datasets differ more \
          than most settings do, so compare settings on the pooled rate and its Wilson 95 % \
          interval, not on one dataset.\n\n\
-         | setting | success | 95 % CI | replicates (successes/trials) |\n|---|---|---|---|\n",
+         | setting | success | 95 % CI | replicates (successes/trials) | population (95 % CI) |\n\
+         |---|---|---|---|---|\n",
     );
     for s in settings {
         let name = if s.params.is_empty() {
@@ -257,7 +286,21 @@ pub fn pooled_markdown(settings: &[PooledSetting]) -> String {
             ),
             _ => ("0/0".into(), "–".into()),
         };
-        let _ = writeln!(o, "| {name} | {rate} | {ci} | {reps} |");
+        let pop = match s
+            .population
+            .as_ref()
+            .and_then(|p| p.wilson95.map(|w| (p, w)))
+        {
+            Some((p, w)) => format!(
+                "{}/{} ({:.0}–{:.0} %)",
+                p.successes,
+                p.trials,
+                100.0 * w.lo,
+                100.0 * w.hi
+            ),
+            None => "—".into(),
+        };
+        let _ = writeln!(o, "| {name} | {rate} | {ci} | {reps} | {pop} |");
     }
     o
 }
@@ -302,5 +345,22 @@ mod tests {
             ..record(0, 0.02, 2020, 0)
         };
         assert!(pooled(&[bad]).is_err());
+        assert_eq!(p[0].population, None);
+        assert!(md.contains("| — |"), "{md}");
+        // Population trials pool over the replicates like the protocol's.
+        let mut a = record(0, 0.05, 2020, 28);
+        let mut b = record(1, 0.05, 2021, 29);
+        a.result["population"] = json!({"successes": 10, "trials": 30});
+        b.result["population"] = json!({"successes": 17, "trials": 30});
+        let p = pooled(&[a.clone(), b]).unwrap();
+        let pop = p[0].population.as_ref().expect("pooled population");
+        assert_eq!((pop.successes, pop.trials), (27, 60));
+        assert!(
+            pooled_markdown(&p).contains("| 27/60 ("),
+            "{}",
+            pooled_markdown(&p)
+        );
+        a.result["population"] = json!({"successes": 10});
+        assert!(pooled(&[a]).is_err());
     }
 }
