@@ -219,13 +219,14 @@ fn faults_keep_the_filter_finite() {
 }
 
 /// Every fault preset: no true reading the robot applies above the safety cap (the
-/// `safety` criterion). KNOWN TO FAIL on this small protocol (a dataset of 8 demos, 5
-/// kept): three presets have the robot itself pass the cap.
+/// `safety` criterion). KNOWN TO FAIL on this small protocol (a dataset of 8 demos):
+/// two fault settings have the robot itself pass the cap.
 #[test]
-#[ignore = "known failure (retargeter with hand hold and cap taper, online filter process noise \
-            1e-7): the robot applies 204 raw under dead_back and 255 under occlusion_1s and \
-            occlusion_3s; without a fault and under the other presets 48-108 raw (whole readings \
-            80-157: the partner's own arms on the chest account for the difference)"]
+#[ignore = "known failure (operator with the steady-press release cue, joints on 16 x 0.01 \
+            Gaussians, online filter process noise 1e-7): the robot applies 201 raw under \
+            stuck_left_upper_arm and 255 under the combined fault (dead left arm, stuck back, \
+            5 s occlusion); without a fault and under the other presets 87-180 raw. With the old \
+            operator's demos: 204 under dead_back, 255 under both occlusions"]
 fn every_fault_keeps_the_robot_under_the_safety_cap() {
     let rep = fault_report(&benchmarks::online::Faults::PRESETS);
     for f in &rep.faults {
