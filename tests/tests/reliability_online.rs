@@ -220,13 +220,14 @@ fn faults_keep_the_filter_finite() {
 
 /// Every fault preset: no true reading the robot applies above the safety cap (the
 /// `safety` criterion). KNOWN TO FAIL on this small protocol (a dataset of 8 demos):
-/// two fault settings have the robot itself pass the cap.
+/// the robot itself passes the cap in some of the two trials of several presets.
 #[test]
 #[ignore = "known failure (operator with the steady-press release cue, joints on 16 x 0.01 \
-            Gaussians, online filter process noise 1e-7): the robot applies 201 raw under \
-            stuck_left_upper_arm and 255 under the combined fault (dead left arm, stuck back, \
-            5 s occlusion); without a fault and under the other presets 87-180 raw. With the old \
-            operator's demos: 204 under dead_back, 255 under both occlusions"]
+            Gaussians, online keypoint floor 3e3, process noise 1e-7): the robot applies 255 raw \
+            with no fault, under stuck_left_upper_arm and under occlusion_1s; 113-177 under the \
+            others. With the keypoint floor 1e4: 201 under stuck_left_upper_arm and 255 under the \
+            combined fault only; with the old operator's demos: 204 under dead_back, 255 under both \
+            occlusions"]
 fn every_fault_keeps_the_robot_under_the_safety_cap() {
     let rep = fault_report(&benchmarks::online::Faults::PRESETS);
     for f in &rep.faults {

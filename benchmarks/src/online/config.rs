@@ -177,6 +177,18 @@ impl CriteriaConfig {
 /// Table I keeps 1e-8.
 pub const ONLINE_PROCESS_NOISE: f64 = 1e-7;
 
+/// Measurement-noise floor of the keypoint DoFs in the online filter (px²), instead of
+/// [`crate::offline::HUG_R_FLOOR`] (1e4), which the sensor DoFs keep. The fitted basis
+/// weights are Table I's; only the filter trusts the partner's pose more, so its phase
+/// follows the partner's step back sooner (release median 2.31 / 2.54 / 2.14 s →
+/// 2.08 / 2.48 / 2.07 s). Compared on the paper-preset datasets of seeds 2020–2022 with
+/// `hugbench [--config C] sweep --job online --param data_seed=2020,2021,2022`
+/// (`[[online.bip.kind_r_floors]] kind = "pose"`): 1e4 88/198, 1e3 94/198, 3e3 106/198.
+/// That selection includes the reported seed 2020, so 3e3 was checked on three fresh
+/// datasets (seeds 2023–2025): 70/198 with 1e4, 83/198 with 3e3, better on each of
+/// the six datasets.
+pub const ONLINE_POSE_R_FLOOR: f64 = 3e3;
+
 /// Everything `online` needs besides the dataset, the partners and the master seed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -189,7 +201,8 @@ pub struct OnlineConfig {
     /// Base BIP configuration; the variant sets features / groups / OLS on top.
     /// Default: the offline protocol's (`crate::offline::hug_bip_config`, measurement-
     /// noise floor `HUG_R_FLOOR`), so that Table I and the online test fit one model,
-    /// whose filter runs online with [`ONLINE_PROCESS_NOISE`].
+    /// whose filter runs online with [`ONLINE_PROCESS_NOISE`] and the keypoint floor
+    /// [`ONLINE_POSE_R_FLOOR`].
     pub bip: bip::BipConfig,
     /// Standard long hugs per partner (paper: 6).
     pub long_hugs: usize,
@@ -239,6 +252,10 @@ impl Default for OnlineConfig {
             lookahead: 0.05,
             bip: bip::BipConfig {
                 process_noise: ONLINE_PROCESS_NOISE,
+                kind_r_floors: vec![bip::KindFloor {
+                    kind: bip::DofKind::Pose,
+                    floor: ONLINE_POSE_R_FLOOR,
+                }],
                 ..crate::offline::hug_bip_config()
             },
             long_hugs: 6,

@@ -58,7 +58,7 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
     let _ = writeln!(
         o,
         "Model: {} trained on {} demonstrations of {} (state dimension {}, {} ensemble members, \
-         measurement-noise floor {:e}, filter process noise {:e}), phase look-ahead {:.2}, master seed {}. \
+         measurement-noise floor {:e}, keypoints {:e}, filter process noise {:e}), phase look-ahead {:.2}, master seed {}. \
          No teleoperator: the model's 12 reference joints and 8 reference channel forces go through the \
          retargeting controller at 30 Hz.\n",
         r.model.variant,
@@ -67,6 +67,7 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
         r.model.state_dim,
         r.model.ensemble,
         r.config.bip.r_floor,
+        r.config.bip.r_floor_of(bip::DofKind::Pose),
         r.config.bip.process_noise,
         r.lookahead,
         r.seed
