@@ -220,7 +220,7 @@ fn faults_keep_the_filter_finite() {
 
 /// Every fault preset: no true reading the robot applies above the safety cap (the
 /// `safety` criterion). KNOWN TO FAIL on this small protocol (a dataset of 8 demos):
-/// the robot itself passes the cap in some of the two trials of several presets.
+/// under three presets the robot itself passes the cap in one of the two trials.
 #[test]
 #[ignore = "known failure (operator with the steady-press release cue, joints on 16 x 0.01 \
             Gaussians, online keypoint floor 3e3, process noise 1e-7): the robot applies 255 raw \
