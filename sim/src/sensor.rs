@@ -128,6 +128,11 @@ impl SensorConfig {
     }
 }
 
+/// A solver force as the foam takes it: non-finite values read as no force, pulls as 0.
+fn pressing_force(f: f64) -> f64 {
+    if f.is_finite() { f.max(0.0) } else { 0.0 }
+}
+
 /// Stateful sensor model for the 61 pads (the lag filter remembers).
 #[derive(Debug, Clone)]
 pub struct SensorModel {
@@ -228,11 +233,7 @@ impl SensorModel {
         let alpha = self.alpha();
         let mut out = [0.0; SENSOR_COUNT];
         for i in 0..SENSOR_COUNT {
-            let f = if forces_n[i].is_finite() {
-                forces_n[i].max(0.0)
-            } else {
-                0.0
-            };
+            let f = pressing_force(forces_n[i]);
             self.filtered[i] += alpha * (f - self.filtered[i]);
             out[i] = self.filtered[i] + extra[i];
         }
@@ -275,16 +276,7 @@ impl SensorModel {
         let mut whole = [0u8; SENSOR_COUNT];
         let mut rest = [0u8; SENSOR_COUNT];
         for i in 0..SENSOR_COUNT {
-            let f = if forces_n[i].is_finite() {
-                forces_n[i].max(0.0)
-            } else {
-                0.0
-            };
-            let a = if apart_n[i].is_finite() {
-                apart_n[i].clamp(0.0, f)
-            } else {
-                0.0
-            };
+            let a = pressing_force(apart_n[i]).min(pressing_force(forces_n[i]));
             self.filtered_apart[i] += alpha * (a - self.filtered_apart[i]);
             let z: f64 = StandardNormal.sample(rng);
             whole[i] = self.counts(reading[i], z);

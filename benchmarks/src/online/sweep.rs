@@ -3,8 +3,8 @@
 //! success pooled over datasets and trial seeds for each setting.
 //!
 //! The spread between datasets generated with different seeds is larger than most
-//! settings' effect on the online protocol (e.g. 30/66 on seed 2020's paper dataset,
-//! 16/66 on seed 2021's), so the `data_seed` axis runs each setting on several
+//! settings' effect on the online protocol (e.g. 40, 32 and 34 of 66 on the paper
+//! datasets of seeds 2020, 2021 and 2022 with the same settings), so the `data_seed` axis runs each setting on several
 //! datasets and [`pooled`] sums their trials.
 
 use std::collections::BTreeMap;
@@ -166,22 +166,15 @@ pub struct PooledSetting {
     pub population: Option<Rate>,
 }
 
-fn count(result: &Json, key: &str) -> Result<u64> {
-    result
-        .get("overall")
-        .and_then(|o| o.get(key))
-        .and_then(Json::as_u64)
-        .ok_or_else(|| Error::arg("sweep point", format!("result has no overall.{key}")))
-}
-
-/// The population's (successes, trials), when the point ran one.
-fn population_count(result: &Json) -> Result<Option<(u64, u64)>> {
-    match result.get("population") {
+/// (successes, trials) of a result's `section` (`overall`, `population`); `None` when
+/// the section is absent or null, an error when it lacks a count.
+fn counts(result: &Json, section: &str) -> Result<Option<(u64, u64)>> {
+    match result.get(section) {
         None | Some(Json::Null) => Ok(None),
-        Some(p) => {
+        Some(r) => {
             let get = |key: &str| {
-                p.get(key).and_then(Json::as_u64).ok_or_else(|| {
-                    Error::arg("sweep point", format!("result has no population.{key}"))
+                r.get(key).and_then(Json::as_u64).ok_or_else(|| {
+                    Error::arg("sweep point", format!("result has no {section}.{key}"))
                 })
             };
             Ok(Some((get("successes")?, get("trials")?)))
@@ -201,8 +194,9 @@ pub fn pooled(points: &[PointRecord]) -> Result<Vec<PooledSetting>> {
             .iter()
             .map(|(k, v)| (k.clone(), *v))
             .partition(|(k, _)| !REPLICATE_AXES.contains(&k.as_str()));
-        let (s, n) = (count(&p.result, "successes")?, count(&p.result, "trials")?);
-        let pop = population_count(&p.result)?;
+        let (s, n) = counts(&p.result, "overall")?
+            .ok_or_else(|| Error::arg("sweep point", "result has no overall.successes"))?;
+        let pop = counts(&p.result, "population")?;
         let i = match out.iter().position(|(x, ..)| x.params == setting) {
             Some(i) => i,
             None => {
