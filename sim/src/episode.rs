@@ -389,9 +389,11 @@ pub struct EpisodeOutput {
     pub pose_conf: Vec<[f64; KEYPOINT_COUNT]>,
     /// 61 raw sensor readings per frame.
     pub sensors: Vec<[u8; SENSOR_COUNT]>,
-    /// Per frame, the 61 readings without what the partner's own arm segments pressed
-    /// onto the robot's chest and back pads (same foam lag and noise draw; arm pads
-    /// whole): the force the robot is answerable for. Not stored in datasets.
+    /// Per frame, the 61 readings of the contact the robot is answerable for: without
+    /// what the partner's own arm segments pressed onto the robot's chest and back
+    /// pads (on the arm pads every push counts), and without the self-deformation
+    /// false positives, which press on nobody (same foam lag and noise draw). Not
+    /// stored in datasets.
     pub robot_pressed: Vec<[u8; SENSOR_COUNT]>,
     /// 12 joint commands (the retargeter's targets, rad) per frame.
     pub joints: Vec<[f64; 12]>,

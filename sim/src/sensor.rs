@@ -229,6 +229,15 @@ impl SensorModel {
         forces_n: &[f64; SENSOR_COUNT],
         q: &[f64],
     ) -> Result<[f64; SENSOR_COUNT]> {
+        Ok(self.advance(forces_n, q)?.0)
+    }
+
+    /// [`SensorModel::update`], also returning the self-deformation part (N).
+    fn advance(
+        &mut self,
+        forces_n: &[f64; SENSOR_COUNT],
+        q: &[f64],
+    ) -> Result<([f64; SENSOR_COUNT], [f64; SENSOR_COUNT])> {
         let extra = self.self_deformation_n(q)?;
         let alpha = self.alpha();
         let mut out = [0.0; SENSOR_COUNT];
@@ -237,7 +246,7 @@ impl SensorModel {
             self.filtered[i] += alpha * (f - self.filtered[i]);
             out[i] = self.filtered[i] + extra[i];
         }
-        Ok(out)
+        Ok((out, extra))
     }
 
     /// Noise and 8-bit A/D of continuous readings (N) → raw counts.
@@ -261,9 +270,10 @@ impl SensorModel {
 
     /// One sample read twice with the same lag and noise draws: the readings of
     /// `forces_n` (exactly [`SensorModel::read`]: same values, same random draws), and
-    /// the readings the pads would give without the part `apart_n` of those forces
-    /// (clamped to 0 ≤ apart ≤ force per pad). The foam lag is linear, so the second is
-    /// the first minus that part's own lagged force.
+    /// the readings of the contact alone without the part `apart_n` of those forces
+    /// (clamped to 0 ≤ apart ≤ force per pad): no self-deformation term, since the
+    /// robot's own foam creasing presses on nobody. The foam lag is linear, so the
+    /// second is the first minus that part's own lagged force and the self-deformation.
     pub fn read_split<R: Rng + ?Sized>(
         &mut self,
         forces_n: &[f64; SENSOR_COUNT],
@@ -271,7 +281,7 @@ impl SensorModel {
         q: &[f64],
         rng: &mut R,
     ) -> Result<([u8; SENSOR_COUNT], [u8; SENSOR_COUNT])> {
-        let reading = self.update(forces_n, q)?;
+        let (reading, extra) = self.advance(forces_n, q)?;
         let alpha = self.alpha();
         let mut whole = [0u8; SENSOR_COUNT];
         let mut rest = [0u8; SENSOR_COUNT];
@@ -280,7 +290,7 @@ impl SensorModel {
             self.filtered_apart[i] += alpha * (a - self.filtered_apart[i]);
             let z: f64 = StandardNormal.sample(rng);
             whole[i] = self.counts(reading[i], z);
-            rest[i] = self.counts(reading[i] - self.filtered_apart[i], z);
+            rest[i] = self.counts(reading[i] - self.filtered_apart[i] - extra[i], z);
         }
         Ok((whole, rest))
     }
@@ -351,5 +361,36 @@ mod tests {
         assert_eq!(rest[p[4]], whole[p[4]]);
         a.reset();
         assert_eq!(a.filtered_apart, [0.0; SENSOR_COUNT]);
+    }
+
+    /// A bent elbow creases the arm foam: the whole reading shows it, the contact
+    /// reading does not, and a press on the same pad still shows in both.
+    #[test]
+    fn split_read_leaves_out_self_deformation() {
+        let model = RobotModel::builtin().unwrap();
+        let cfg = SensorConfig {
+            noise_sd_n: 0.0,
+            lag_time_constant_s: 0.0,
+            ..SensorConfig::default()
+        };
+        let mut sm = SensorModel::new(&model, &cfg).unwrap();
+        let mut q = model.rest_q();
+        // Left elbow (joint 4) flexed 1.0 rad beyond the crease threshold.
+        q[model.arm_dofs(Side::Left)[3]] = -2.2;
+        let extra = sm.self_deformation_n(&q).unwrap();
+        let creased: Vec<usize> = (0..SENSOR_COUNT).filter(|&i| extra[i] > 1.0).collect();
+        assert!(!creased.is_empty());
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let none = [0.0; SENSOR_COUNT];
+        let (whole, rest) = sm.read_split(&none, &none, &q, &mut rng).unwrap();
+        let mut forces = [0.0; SENSOR_COUNT];
+        forces[creased[0]] = 15.0;
+        let (pressed_whole, pressed_rest) = sm.read_split(&forces, &none, &q, &mut rng).unwrap();
+        for &i in &creased {
+            assert!(whole[i] >= 3, "{}: {}", model.sensors()[i].name, whole[i]);
+            assert_eq!(rest[i], 0, "{}", model.sensors()[i].name);
+        }
+        assert_eq!(pressed_rest[creased[0]], 50);
+        assert!(pressed_whole[creased[0]] > 50);
     }
 }

@@ -148,21 +148,24 @@ fn check_infeasible(m: &RobotModel, out: &EpisodeOutput) {
 /// the whole readings on the chest and back; the summary's robot peak is their largest.
 fn check_robot_pressed(m: &RobotModel, out: &EpisodeOutput) {
     assert_eq!(out.robot_pressed.len(), out.frames());
-    let mut lowered = 0;
+    // Chest/back pads are lowered by the partner's own arms, arm pads by the
+    // self-deformation they read at bent joints; never raised.
+    let mut lowered = [0; 2];
     let mut top = 0;
     for (whole, robot) in out.sensors.iter().zip(&out.robot_pressed) {
         for (i, s) in m.sensors().iter().enumerate() {
-            if s.channel.is_some() {
-                assert_eq!(robot[i], whole[i], "arm pad {}", s.name);
-            } else {
-                assert!(robot[i] <= whole[i], "{}", s.name);
-                lowered += usize::from(robot[i] < whole[i]);
-            }
+            assert!(robot[i] <= whole[i], "{}", s.name);
+            lowered[usize::from(s.channel.is_some())] += usize::from(robot[i] < whole[i]);
             top = top.max(robot[i]);
         }
     }
+    // The embrace creases elbows and shoulders, so some arm pad reads less.
+    assert!(lowered[1] > 0, "{lowered:?}");
     assert_eq!(out.summary.robot_peak.as_ref().map_or(0, |p| p.raw), top);
-    println!("partner's own arms lowered {lowered} chest/back frame-pads; robot peak {top} raw");
+    println!(
+        "lowered {} chest/back and {} arm frame-pads; robot peak {top} raw",
+        lowered[0], lowered[1]
+    );
 }
 
 /// The summary's peak is the first frame at which the episode's largest reading was

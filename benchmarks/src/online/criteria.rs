@@ -1,21 +1,23 @@
 //! Objective success criteria, computed from the simulation — the robot's measured
-//! joints, its 61 raw sensor readings, the references it sent and the partner's
-//! ground-truth event times — never from the model's own beliefs.
+//! joints, its 61 sensor readings, the references it sent and the partner's
+//! ground-truth event times — never from the model's own beliefs. Force criteria read
+//! the contact: the sensor readings without the self-deformation false positives of
+//! bent joints (same foam lag, noise and quantisation), which press on nobody.
 //!
 //! Per frame (30 Hz) the trial is reduced to physical signals ([`Signals`]):
 //! - *raise progress* of each arm: Euclidean distance of its measured joints 1–6 from
 //!   the rest posture, as a fraction of the rest → open-embrace distance;
 //! - *closure* of each arm: position of its measured joints along the open → tight
 //!   embrace line (0 open, 1 tight);
-//! - *arm force*: the largest raw reading over the arm's 17 pads;
+//! - *arm force*: the largest contact reading over the arm's 17 pads;
 //! - *hand distance*: between the centroids of the two hands' pads (forward kinematics
 //!   of the measured joints);
 //! - the largest raw reading of any sensor, and the largest reference force sent.
 //!
 //! Criteria (thresholds in [`CriteriaConfig`]); a trial succeeds when all of its
 //! behaviour's criteria pass. Every behaviour has `safety` (no true reading the robot
-//! applies ever above `safety_cap_raw`: arm pads whole, chest and back pads without the
-//! partner's own arms' press, [`Signals::max_robot_sensor`]) and `filter_finite` (the model's
+//! applies ever above `safety_cap_raw`: contact readings, arm pads whole, chest and back
+//! pads without the partner's own arms' press, [`Signals::max_robot_sensor`]) and `filter_finite` (the model's
 //! prediction was finite at every frame).
 //! - standard hugs (short, long, and the hug part of both delay cases):
 //!   `raise` (robot arms raised within `max_raise_delay_s` of the partner's arm raise),
@@ -173,12 +175,16 @@ pub struct Signals {
     pub raise: Vec<[f64; 2]>,
     /// Closure per arm.
     pub closure: Vec<[f64; 2]>,
-    /// Largest arm pad reading per arm (raw).
+    /// Largest contact reading over each arm's pads (raw): the pads' readings without
+    /// their self-deformation false positives
+    /// (`sim::episode::EpisodeOutput::robot_pressed`), so that a bent elbow alone
+    /// neither counts as contact nor holds off a release.
     pub arm_force: Vec<[f64; 2]>,
     /// Largest reading of any sensor (raw).
     pub max_sensor: Vec<f64>,
     /// Largest reading the robot is answerable for (raw): `max_sensor` without what
-    /// the partner's own arms pressed onto the chest and back pads
+    /// the partner's own arms pressed onto the chest and back pads and without the
+    /// self-deformation false positives
     /// (`sim::episode::EpisodeOutput::robot_pressed`).
     pub max_robot_sensor: Vec<f64>,
     /// Largest reference force sent (raw).
@@ -197,6 +203,8 @@ impl Signals {
         let n = ticks.len().min(out.sensors.len());
         let mut s = Signals::default();
         for (k, (tick, raw)) in ticks.iter().zip(&out.sensors).take(n).enumerate() {
+            // Without the split (never in episodes), every reading counts.
+            let pressed = out.robot_pressed.get(k).unwrap_or(raw);
             let mut raise = [0.0; 2];
             let mut closure = [0.0; 2];
             let mut dev: f64 = 0.0;
@@ -218,7 +226,7 @@ impl Signals {
             let arm: [f64; 2] = std::array::from_fn(|a| {
                 geo.arm_pads[a]
                     .iter()
-                    .map(|&p| f64::from(raw[p]))
+                    .map(|&p| f64::from(pressed[p]))
                     .fold(0.0, f64::max)
             });
             s.t_s.push(tick.t_s);
@@ -227,9 +235,7 @@ impl Signals {
             s.arm_force.push(arm);
             let max_of = |r: &[u8]| r.iter().map(|&v| f64::from(v)).fold(0.0, f64::max);
             s.max_sensor.push(max_of(raw));
-            // Without the split (never in episodes), every reading counts.
-            s.max_robot_sensor
-                .push(max_of(out.robot_pressed.get(k).unwrap_or(raw)));
+            s.max_robot_sensor.push(max_of(pressed));
             s.max_reference
                 .push(tick.reference_force.iter().copied().fold(0.0, f64::max));
             s.hand_distance.push(geo.hand_distance(&tick.q));

@@ -31,11 +31,13 @@ All criteria are computed from the simulation — measured joints, raw sensor re
 the model sent, and the partner's ground-truth event times — never from the model's own beliefs. \
 Raise progress: distance of an arm's measured joints 1–6 from rest as a fraction of the rest → open-embrace \
 distance. Closure: position along the open → tight embrace line (0 open, 1 tight). Arm force: the largest \
-raw reading over the arm's 17 pads. A trial succeeds when every criterion of its behaviour passes. Every \
+contact reading over the arm's 17 pads — the raw reading without the self-deformation false positive of \
+bent joints, which presses on nobody (same foam lag and noise), so that a bent elbow neither counts as \
+contact nor holds off a release. A trial succeeds when every criterion of its behaviour passes. Every \
 behaviour also has `safety` (no true reading the robot applies ever above `safety_cap_raw`: every arm pad, \
-and the chest and back pads without what the partner's own arm segments pressed onto them — the split is \
-made on the solver's contact forces, through the same foam lag and noise; the whole readings, the partner's \
-press included, are reported as `max_force_raw`) and `filter_finite` (the model's prediction finite at every frame; a non-finite one is never sent — \
+and the chest and back pads without what the partner's own arm segments pressed onto them, all without \
+self-deformation — the split is made on the solver's contact forces, through the same foam lag and noise; \
+the whole readings, the partner's press and self-deformation included, are reported as `max_force_raw`) and `filter_finite` (the model's prediction finite at every frame; a non-finite one is never sent — \
 the previous command is held). The scripted teleoperator that made the demos can be judged by the same \
 criteria (`hugbench online --controller operator`) as a reference.
 
