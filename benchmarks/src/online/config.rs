@@ -186,7 +186,8 @@ pub const ONLINE_PROCESS_NOISE: f64 = 1e-7;
 /// (`[[online.bip.kind_r_floors]] kind = "pose"`): 1e4 88/198, 1e3 94/198, 3e3 106/198.
 /// That selection includes the reported seed 2020, so 3e3 was checked on three fresh
 /// datasets (seeds 2023–2025): 70/198 with 1e4, 83/198 with 3e3, better on each of
-/// the six datasets.
+/// the six datasets. (All under the criteria before they left out self-deformation;
+/// see RESULTS.md, session 7.)
 pub const ONLINE_POSE_R_FLOOR: f64 = 3e3;
 
 /// Everything `online` needs besides the dataset, the partners and the master seed.

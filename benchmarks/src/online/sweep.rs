@@ -3,7 +3,7 @@
 //! success pooled over datasets and trial seeds for each setting.
 //!
 //! The spread between datasets generated with different seeds is larger than most
-//! settings' effect on the online protocol (e.g. 40, 32 and 34 of 66 on the paper
+//! settings' effect on the online protocol (e.g. 24, 22 and 28 of 66 on the paper
 //! datasets of seeds 2020, 2021 and 2022 with the same settings), so the `data_seed` axis runs each setting on several
 //! datasets and [`pooled`] sums their trials.
 
