@@ -156,11 +156,12 @@ fn robot_max(r: &online::TrialRecord) -> f64 {
 }
 
 #[test]
-#[ignore = "fails on the system as built (operator with the steady-press release cue, joints \
-            on 16 x 0.01 Gaussians, online keypoint floor 3e3): every criterion passes but \
-            duration — the robot embraces 3.67 s against the partner's 2.01 s (limit 1.50 s): it \
-            releases 2.06 s after the cue. Passed with the keypoint floor 1e4 (released 1.90 s \
-            after the cue) and failed before the operator fix (0.33 s of both-arm contact)"]
+#[ignore = "fails on the system as built (contact criteria without self-deformation, operator \
+            with the steady-press release cue, joints on 16 x 0.01 Gaussians, online keypoint \
+            floor 3e3): only comfort_band fails — the left arm's contact reading over the \
+            partner's hold has median 1 raw (the right 35.5): that arm does not touch the \
+            partner; it releases 1.53 s after the cue. Under the old criteria, which counted \
+            the elbow crease as contact, only duration failed (released 2.06 s after the cue)"]
 fn standard_hug_with_the_seen_partner_succeeds() {
     let run = trial(Behaviour::StandardHugShort, 6);
     assert!(run.record.seen);
@@ -209,13 +210,12 @@ fn hold_and_approach_velocity(run: &TrialRun) -> (f64, f64) {
 }
 
 #[test]
-#[ignore = "fails on the system as built (operator with the steady-press release cue, joints \
-            on 16 x 0.01 Gaussians, online keypoint floor 3e3, quick preset, 10 of 12 demos kept): \
-            the trial succeeds — it holds (medians 38 / 27 raw, both arms in contact 6.9 s) and \
-            releases 2.29 s after the partner's cue — but the phase only slows during the hold \
-            (0.054 /s vs 0.132 /s on the approach; the test asks < 25 %). Before the operator fix \
-            it let go during the hold (medians 4 / 4 raw) while its phase held (0.011 vs 0.126 \
-            /s): the demonstrator had let go there too"]
+#[ignore = "fails on the system as built (contact criteria without self-deformation, operator \
+            with the steady-press release cue, joints on 16 x 0.01 Gaussians, online keypoint \
+            floor 3e3, quick preset, 10 of 12 demos kept): the trial succeeds — it holds \
+            (contact medians 38 / 27 raw, both arms in contact 4.7 s) and releases 1.65 s after \
+            the partner's cue — but the phase only slows during the hold (0.054 /s vs 0.132 /s \
+            on the approach; the test asks < 25 %)"]
 fn long_hug_holds_phase_during_the_hold_and_releases_after_the_partner() {
     let run = trial(Behaviour::StandardHugLong, 0);
     let (hold, approach) = hold_and_approach_velocity(&run);
