@@ -739,6 +739,73 @@ mod tests {
         i as f64 * sim::conventions::SAMPLE_DT
     }
 
+    /// The force signals read the contact reading (`robot_pressed`, self-deformation
+    /// left out), not the raw one: arm pads lit only by a bent elbow are no contact.
+    #[test]
+    fn arm_force_reads_the_contact_not_the_crease() {
+        let robot = RobotModel::builtin().unwrap();
+        let geo = Geometry::new(&robot).unwrap();
+        let n = 3;
+        let mut raw = [0u8; robots::SENSOR_COUNT];
+        let mut pressed = [0u8; robots::SENSOR_COUNT];
+        for a in 0..2 {
+            for &p in &geo.arm_pads[a] {
+                raw[p] = 20;
+                pressed[p] = 1;
+            }
+        }
+        let out = EpisodeOutput {
+            pose: vec![[0.0; sim::camera::POSE_DOFS]; n],
+            pose_conf: vec![[1.0; sim::partner::KEYPOINT_COUNT]; n],
+            sensors: vec![raw; n],
+            robot_pressed: vec![pressed; n],
+            joints: vec![[0.0; 12]; n],
+            operator: vec![[0.0; 8]; n],
+            infeasible: vec![[0.0; 8]; n],
+            events: Default::default(),
+            summary: sim::episode::EpisodeSummary {
+                frames: n,
+                duration_s: 0.1,
+                peak_sensor_raw: vec![20; robots::SENSOR_COUNT],
+                contact_frames: vec![0; robots::SENSOR_COUNT],
+                first_contact_s: vec![None; robots::SENSOR_COUNT],
+                arm_contact_frames: [0; 2],
+                both_arms_contact_frames: 0,
+                peak_channel_raw: [0.0; 8],
+                peak_reference_raw: [0.0; 8],
+                walked_at_first_contact_m: None,
+                joint_travel_rad: 0.0,
+                timed_out: false,
+                peak: None,
+                robot_peak: None,
+            },
+            records: None,
+            physics_steps: 0,
+        };
+        let rest = robot.rest_q();
+        let q: [f64; 12] = std::array::from_fn(|k| rest[robot.commanded_dofs()[k]]);
+        let ticks: Vec<Tick> = (0..n)
+            .map(|i| Tick {
+                t_s: frame_time(i),
+                phase: bip::PhaseEstimate {
+                    phase: 0.0,
+                    phase_std: 0.0,
+                    velocity: 0.0,
+                    velocity_std: 0.0,
+                },
+                q,
+                reference_q: q,
+                reference_force: [0.0; 8],
+                update_failed: false,
+                nonfinite: false,
+            })
+            .collect();
+        let sig = Signals::new(&geo, &out, &ticks);
+        assert_eq!(sig.arm_force, vec![[1.0; 2]; n]);
+        assert_eq!(sig.max_sensor, vec![20.0; n]);
+        assert_eq!(sig.max_robot_sensor, vec![1.0; n]);
+    }
+
     /// `safety` is judged on the readings the robot applies: a partner's own press on
     /// the chest over the cap passes, the same reading from the robot fails, and the
     /// whole largest reading is reported either way.
