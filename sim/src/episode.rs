@@ -414,6 +414,38 @@ pub struct EpisodeOutput {
 }
 
 impl EpisodeOutput {
+    /// An episode with no frames yet (frame records kept if `record_frames`).
+    pub fn empty(record_frames: bool) -> EpisodeOutput {
+        EpisodeOutput {
+            pose: Vec::new(),
+            pose_conf: Vec::new(),
+            sensors: Vec::new(),
+            robot_pressed: Vec::new(),
+            joints: Vec::new(),
+            operator: Vec::new(),
+            infeasible: Vec::new(),
+            events: EpisodeEvents::default(),
+            summary: EpisodeSummary {
+                frames: 0,
+                duration_s: 0.0,
+                peak_sensor_raw: vec![0; SENSOR_COUNT],
+                contact_frames: vec![0; SENSOR_COUNT],
+                first_contact_s: vec![None; SENSOR_COUNT],
+                arm_contact_frames: [0; 2],
+                both_arms_contact_frames: 0,
+                peak_channel_raw: [0.0; 8],
+                peak_reference_raw: [0.0; 8],
+                walked_at_first_contact_m: None,
+                joint_travel_rad: 0.0,
+                timed_out: false,
+                peak: None,
+                robot_peak: None,
+            },
+            records: record_frames.then(Vec::new),
+            physics_steps: 0,
+        }
+    }
+
     /// Number of frames.
     pub fn frames(&self) -> usize {
         self.pose.len()
@@ -504,34 +536,7 @@ pub fn run_with_controller<C: Controller + ?Sized>(
     let substeps = substeps(dt).unwrap_or(1);
     let frame_dt = dt * substeps as f64;
     let max_frames = (cfg.max_duration_s / frame_dt).ceil() as usize;
-    let mut out = EpisodeOutput {
-        pose: Vec::new(),
-        pose_conf: Vec::new(),
-        sensors: Vec::new(),
-        robot_pressed: Vec::new(),
-        joints: Vec::new(),
-        operator: Vec::new(),
-        infeasible: Vec::new(),
-        events: EpisodeEvents::default(),
-        summary: EpisodeSummary {
-            frames: 0,
-            duration_s: 0.0,
-            peak_sensor_raw: vec![0; SENSOR_COUNT],
-            contact_frames: vec![0; SENSOR_COUNT],
-            first_contact_s: vec![None; SENSOR_COUNT],
-            arm_contact_frames: [0; 2],
-            both_arms_contact_frames: 0,
-            peak_channel_raw: [0.0; 8],
-            peak_reference_raw: [0.0; 8],
-            walked_at_first_contact_m: None,
-            joint_travel_rad: 0.0,
-            timed_out: false,
-            peak: None,
-            robot_peak: None,
-        },
-        records: cfg.record_frames.then(Vec::new),
-        physics_steps: 0,
-    };
+    let mut out = EpisodeOutput::empty(cfg.record_frames);
     let first_targets: Vec<f64> = commanded.iter().map(|&d| world.targets()[d]).collect();
     let mut done_since: Option<f64> = None;
     let mut t = 0.0;

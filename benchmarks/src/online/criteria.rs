@@ -754,33 +754,11 @@ mod tests {
                 pressed[p] = 1;
             }
         }
+        // Signals read only the two readings.
         let out = EpisodeOutput {
-            pose: vec![[0.0; sim::camera::POSE_DOFS]; n],
-            pose_conf: vec![[1.0; sim::partner::KEYPOINT_COUNT]; n],
             sensors: vec![raw; n],
             robot_pressed: vec![pressed; n],
-            joints: vec![[0.0; 12]; n],
-            operator: vec![[0.0; 8]; n],
-            infeasible: vec![[0.0; 8]; n],
-            events: Default::default(),
-            summary: sim::episode::EpisodeSummary {
-                frames: n,
-                duration_s: 0.1,
-                peak_sensor_raw: vec![20; robots::SENSOR_COUNT],
-                contact_frames: vec![0; robots::SENSOR_COUNT],
-                first_contact_s: vec![None; robots::SENSOR_COUNT],
-                arm_contact_frames: [0; 2],
-                both_arms_contact_frames: 0,
-                peak_channel_raw: [0.0; 8],
-                peak_reference_raw: [0.0; 8],
-                walked_at_first_contact_m: None,
-                joint_travel_rad: 0.0,
-                timed_out: false,
-                peak: None,
-                robot_peak: None,
-            },
-            records: None,
-            physics_steps: 0,
+            ..EpisodeOutput::empty(false)
         };
         let rest = robot.rest_q();
         let q: [f64; 12] = std::array::from_fn(|k| rest[robot.commanded_dofs()[k]]);
