@@ -12,7 +12,8 @@
 //! - foam: Panda coarse capsules with the radius grown by 4 cm.
 //! - pads: 2 cm thick boxes whose outer faces stand 8 mm proud of the foam. On each
 //!   padded arm part they form a prism circumscribing the capsule (4 faces, 5 on the
-//!   upper arm), so any contact on that stretch of the arm meets a pad first. Chest
+//!   upper arm), so any contact on that stretch of the arm meets a pad first; the
+//!   hand's prism reaches past its end cap, so the fingertips meet its rims. Chest
 //!   (3 × 4) and back (3 × 5) pads tile the front and back faces of the upper torso box.
 
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -147,7 +148,9 @@ fn caps() -> [Cap; 8] {
 }
 
 /// Pad stretches along link z (m): hand on link7, forearm halves on link5, upper arm on link3.
-const HAND_PADS: (f64, f64) = (0.07, 0.25);
+/// The hand's pads run 1 cm past the tip of its end cap (z 0.33): a hand that meets
+/// the partner end-on (fingertips on the back) presses the pads' rims, not bare foam.
+const HAND_PADS: (f64, f64) = (0.07, 0.34);
 const FOREARM_PADS: (f64, f64, f64) = (-0.30, -0.15, 0.0);
 const UPPER_ARM_PADS: (f64, f64) = (-0.21, -0.08);
 

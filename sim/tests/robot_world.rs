@@ -421,3 +421,83 @@ fn attributed_colliders_are_split_from_the_pad_forces() {
         assert!(rest[i] <= whole[i], "sensor {i}");
     }
 }
+
+/// A hand meeting a broad surface end-on (fingertips on a partner's back) loads its
+/// pads, not the bare foam of its end cap: the hand's pad prism reaches past the tip.
+/// A 0.4 m square plate (2 kg, no gravity) is sent along the hand's axis onto its tip,
+/// square to the axis and tilted 25°. Oracle: over the impact, the hand pads carry at
+/// least 90 % of the force on the hand (pads + foam), and some of it.
+#[test]
+fn hand_met_end_on_reads_on_its_pads() {
+    let model = RobotModel::builtin().unwrap();
+    // Left arm in the embrace, right arm at rest (out of the plate's way).
+    let mut q = model.rest_q();
+    for i in 0..7 {
+        q[model.arm_dofs(Side::Left)[i]] = robots::EMBRACE_LEFT[i];
+    }
+    let hand_link = model
+        .links()
+        .iter()
+        .position(|l| l.name == "left_link7")
+        .unwrap();
+    let hand_pads = model.channel_sensors(robots::Channel::ALL[0]);
+    for tilt_deg in [0.0f64, 25.0] {
+        let cfg = SimConfig {
+            torque_scale: 1.0,
+            ..SimConfig::default()
+        };
+        let mut w = RobotWorld::with_q(&model, &cfg, &q).unwrap();
+        let link = w.link_poses()[hand_link];
+        let axis = link.rotation * Vector3::z();
+        let side = link.rotation * Vector3::x();
+        // Foam tip: capsule end (z 0.25) plus its 8 cm radius.
+        let tip = link * nalgebra::Point3::new(0.0, 0.0, 0.33);
+        let normal = nalgebra::UnitQuaternion::from_axis_angle(
+            &nalgebra::Unit::new_normalize(side),
+            tilt_deg.to_radians(),
+        ) * axis;
+        // Plate face 3 cm beyond the tip, facing the hand.
+        let rot = nalgebra::UnitQuaternion::rotation_between(&Vector3::z(), &normal).unwrap();
+        let centre = tip.coords + axis * 0.03 + normal * 0.01;
+        let iso = nalgebra::Isometry3::from_parts(centre.into(), rot);
+        let speed = 0.2;
+        let body = w.physics.bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .pose(iso_to_rapier(&iso))
+                .linvel(Vec3::new(
+                    (-axis.x * speed) as f32,
+                    (-axis.y * speed) as f32,
+                    (-axis.z * speed) as f32,
+                ))
+                .gravity_scale(0.0)
+                .build(),
+        );
+        let col = ColliderBuilder::cuboid(0.2, 0.2, 0.01)
+            .mass(2.0)
+            .collision_groups(sim::conventions::prop_groups())
+            .build();
+        w.physics
+            .colliders
+            .insert_with_parent(col, body, &mut w.physics.bodies);
+        let (mut pads_n, mut foam_n) = (0.0, 0.0);
+        for _ in 0..240 {
+            w.step();
+            let f = w.pad_forces_n();
+            pads_n += hand_pads.iter().map(|&i| f[i]).sum::<f64>();
+            foam_n += w.foam_force_by_link_n()[hand_link];
+        }
+        let share = pads_n / (pads_n + foam_n).max(1e-12);
+        println!(
+            "tilt {tilt_deg}°: hand pads {pads_n:.1} N·steps, hand foam {foam_n:.1} N·steps, pad share {share:.3}"
+        );
+        assert!(
+            pads_n > 0.0,
+            "tilt {tilt_deg}°: the plate never met the hand pads"
+        );
+        assert!(
+            share >= 0.9,
+            "tilt {tilt_deg}°: the end cap's foam took {foam_n:.1} of {:.1} N·steps",
+            pads_n + foam_n
+        );
+    }
+}
