@@ -459,7 +459,12 @@ fn both_arms(model: &RobotModel, left: [f64; 7]) -> Vec<f64> {
     q
 }
 
-/// The reference closes from an open embrace (hands 15 cm apart) to `EMBRACE_LEFT`,
+/// A closed embrace whose hands overlap (capsule clearance about −13 cm): the model's
+/// `robots::EMBRACE_LEFT` before its elbow was opened to −0.7 rad for the longer hand
+/// pads. Left arm j1..j7 (rad); right mirrored.
+const JOINED_EMBRACE_LEFT: [f64; 7] = [-1.45, 1.5, 0.0, -0.9, 0.0, 2.4, 0.0];
+
+/// The reference closes from an open embrace (hands 15 cm apart) to `JOINED_EMBRACE_LEFT`,
 /// where the hands' capsules overlap, with 50 raw requested on every channel and no
 /// contact: the hand check must hold the arms back. Runs 60 ticks (the close takes
 /// 30) with `cfg`; returns the controller, the last input, the open reference and the
@@ -469,12 +474,12 @@ fn close_onto_joined_hands(
     cfg: RetargetConfig,
 ) -> (Retargeter, TickInput, [f64; 12], f64) {
     let mut ctl = Retargeter::new(model, cfg).expect("ctl");
-    let mut open = robots::EMBRACE_LEFT;
+    let mut open = JOINED_EMBRACE_LEFT;
     open[3] += 0.3;
     open[0] += 0.1;
     let q_open = both_arms(model, open);
     let r_open = commanded_of(model, &q_open);
-    let r_closed = commanded_of(model, &both_arms(model, robots::EMBRACE_LEFT));
+    let r_closed = commanded_of(model, &both_arms(model, JOINED_EMBRACE_LEFT));
     let hand = |c: usize| {
         let s = model.channel_sensors(robots::Channel::ALL[c])[0];
         let spec = &model.sensors()[s];
@@ -483,7 +488,7 @@ fn close_onto_joined_hands(
     let (hl, hr) = (hand(0), hand(4));
     let clearance =
         |q: &[f64]| retarget::hands::clearance(&hl, &hr, &model.link_poses(q).expect("poses"));
-    let closed_clearance = clearance(&both_arms(model, robots::EMBRACE_LEFT));
+    let closed_clearance = clearance(&both_arms(model, JOINED_EMBRACE_LEFT));
     assert!(
         closed_clearance < 0.0,
         "reference joins the hands: {closed_clearance}"
@@ -580,12 +585,12 @@ fn hand_hold_unwinds_once_the_reference_stops_closing_the_hands() {
         ..RetargetConfig::default()
     };
     let mut ctl = Retargeter::new(&model, cfg.clone()).expect("ctl");
-    let mut open = robots::EMBRACE_LEFT;
+    let mut open = JOINED_EMBRACE_LEFT;
     open[3] += 0.3;
     open[0] += 0.1;
     let q_open = both_arms(&model, open);
     let r_open = commanded_of(&model, &q_open);
-    let r_closed = commanded_of(&model, &both_arms(&model, robots::EMBRACE_LEFT));
+    let r_closed = commanded_of(&model, &both_arms(&model, JOINED_EMBRACE_LEFT));
     let hand = |c: usize| {
         let s = model.channel_sensors(robots::Channel::ALL[c])[0];
         let spec = &model.sensors()[s];

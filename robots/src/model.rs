@@ -274,9 +274,10 @@ pub const REST_LEFT: [f64; 7] = [-0.35, 1.30, 0.0, -0.60, 0.0, 2.70, 0.0];
 
 /// A closed embrace of the left arm (rad, j1..j7): upper arm forward at shoulder height,
 /// elbow and wrist bent inward so forearm and hand close ≈ 0.3–0.6 m in front of the
-/// chest (room for a 0.25–0.45 m deep torso); the hands stop just short of each other
-/// at the midline. Right arm: [`mirror_arm_q`].
-pub const EMBRACE_LEFT: [f64; 7] = [-1.45, 1.5, 0.0, -0.9, 0.0, 2.4, 0.0];
+/// chest (room for a 0.25–0.45 m deep torso); the hands' tips stop about 4 cm apart
+/// at the midline (their pads reach past the tips; with the elbow at −0.9 they
+/// overlapped). Right arm: [`mirror_arm_q`].
+pub const EMBRACE_LEFT: [f64; 7] = [-1.45, 1.5, 0.0, -0.7, 0.0, 2.4, 0.0];
 
 /// Map one arm's joint angles to the mirror-image pose of the other arm.
 ///

@@ -3,7 +3,7 @@
 //!
 //! For each pad, in a fresh [`RobotWorld`] at the rest pose (motors at full Panda
 //! torque by default so the arm barely yields): a small dynamic box probe (PROP group,
-//! gravity off, rotations locked, footprint half the pad's) is placed 0.5 mm above the
+//! gravity off, rotations locked, footprint a quarter of the pad's) is placed 0.5 mm above the
 //! pad and pushed along the pad's inward normal by a constant external force from the
 //! ladder. After [`CalibrationConfig::settle_s`] the raw counts of all 61 pads are
 //! averaged over [`CalibrationConfig::measure_s`]. A sensor is dead if its response at
@@ -61,7 +61,10 @@ impl Default for CalibrationConfig {
             measure_s: 0.1,
             probe_mass_kg: 0.1,
             probe_half_thickness_m: 0.01,
-            probe_footprint: 0.5,
+            // Half the pad's read the long hand pads 6 % low at 40 N (125 vs 133 raw),
+            // a quarter reads them right: the flat probe cannot turn with the hand
+            // (2.8° at 40 N), and a wide one then bears on its edge.
+            probe_footprint: 0.25,
             dead_max_raw: 2.0,
             seed: 2020,
             sim: SimConfig {
@@ -119,6 +122,12 @@ pub struct ResponsePoint {
     pub force_n: f64,
     /// Mean raw count over the measuring window (0–255).
     pub raw: f64,
+    /// How far the pad turned under this press (deg): the angle between the normal the
+    /// probe force was applied along and the pad's normal at the end of the window.
+    /// The pad reads the normal share of the force, `force_n · cos(tilt)`; the pad
+    /// turns as the arm's position motors yield.
+    #[serde(default)]
+    pub tilt_deg: f64,
 }
 
 /// Calibration of one sensor.
@@ -270,9 +279,11 @@ fn press_one(model: &RobotModel, cfg: &CalibrationConfig, i: usize) -> Result<Se
                 }
             }
         }
+        let now = pad_pose(&world).rotation * Vector3::z();
         response.push(ResponsePoint {
             force_n: force,
             raw: sum[i],
+            tilt_deg: now.dot(&normal).clamp(-1.0, 1.0).acos().to_degrees(),
         });
         top_means = sum;
     }

@@ -16,6 +16,7 @@
 
 use nalgebra::{Point3, UnitQuaternion};
 use rand_chacha::ChaCha8Rng;
+use rapier3d::prelude::ColliderHandle;
 use retarget::{RetargetConfig, Retargeter, TickInput};
 use robots::{Channel, RobotModel, SENSOR_COUNT};
 use serde::{Deserialize, Serialize};
@@ -360,6 +361,28 @@ pub struct EpisodeSummary {
     /// answerable for.
     #[serde(default)]
     pub robot_peak: Option<PeakContact>,
+    /// Contact force on each link's bare foam (link colliders between or beyond pads,
+    /// which no sensor reads), summed over the frames' last physics steps (N·frames),
+    /// one entry per model link (the torso's is its unpadded lower body and edges).
+    /// With [`EpisodeSummary::arm_pad_force_sum_n`]: the share of the arms' contact
+    /// that the sensors miss (see [`EpisodeSummary::unsensed_arm_share`]).
+    #[serde(default)]
+    pub foam_force_sum_by_link_n: Vec<f64>,
+    /// The same summed over the arm links (all but the torso), N·frames.
+    #[serde(default)]
+    pub arm_foam_force_sum_n: f64,
+    /// Contact force on the arm pads, summed the same way (N·frames).
+    #[serde(default)]
+    pub arm_pad_force_sum_n: f64,
+}
+
+impl EpisodeSummary {
+    /// Share of the arms' contact force that landed on bare foam, unsensed; `None`
+    /// if the arms touched nothing.
+    pub fn unsensed_arm_share(&self) -> Option<f64> {
+        let all = self.arm_foam_force_sum_n + self.arm_pad_force_sum_n;
+        (all > 0.0).then(|| self.arm_foam_force_sum_n / all)
+    }
 }
 
 /// The first frame at which the episode's largest raw reading was reached.
@@ -371,10 +394,11 @@ pub struct PeakContact {
     pub sensor: String,
     /// Raw reading.
     pub raw: u8,
-    /// What pressed that pad hardest at the frame's last physics step: a partner
+    /// What pressed that pad hardest during the frame's physics steps: a partner
     /// segment (`Torso`, `Head`, `RightUpperArm`, …), `other` (a collider that is not
     /// the partner's), or `None` when nothing touched it then (a reading from the
-    /// foam's lag or the robot's own deformation).
+    /// foam's lag or the robot's own deformation). Judged over every step, not only
+    /// the last: an impact can bounce off within one 30 Hz frame.
     pub pressed_by: Option<String>,
     /// The partner's phase at that frame.
     pub partner_phase: Phase,
@@ -440,6 +464,9 @@ impl EpisodeOutput {
                 timed_out: false,
                 peak: None,
                 robot_peak: None,
+                foam_force_sum_by_link_n: Vec::new(),
+                arm_foam_force_sum_n: 0.0,
+                arm_pad_force_sum_n: 0.0,
             },
             records: record_frames.then(Vec::new),
             physics_steps: 0,
@@ -452,12 +479,32 @@ impl EpisodeOutput {
     }
 }
 
-/// What presses sensor `i` hardest after the last step (see [`PeakContact`]).
-fn pressed_by(world: &RobotWorld, partner: &Partner, i: usize) -> Option<String> {
-    let (other, _) = world
-        .pad_contacts(i)
-        .into_iter()
-        .max_by(|a, b| a.1.total_cmp(&b.1))?;
+/// Per pad, the collider that pressed it hardest during the current frame's physics
+/// steps, and that force (N).
+type FramePressers = [Option<(ColliderHandle, f64)>; SENSOR_COUNT];
+
+/// Folds the last physics step's pad contacts into `pressers`: only pads that carry
+/// force are looked up.
+fn note_pressers(world: &RobotWorld, pressers: &mut FramePressers) {
+    let f = world.pad_forces_n();
+    for (i, slot) in pressers.iter_mut().enumerate() {
+        if f[i] <= 0.0 {
+            continue;
+        }
+        if let Some((h, n)) = world
+            .pad_contacts(i)
+            .into_iter()
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            && slot.is_none_or(|(_, best)| n > best)
+        {
+            *slot = Some((h, n));
+        }
+    }
+}
+
+/// What pressed sensor `i` hardest during the frame (see [`PeakContact`]).
+fn pressed_by(pressers: &FramePressers, partner: &Partner, i: usize) -> Option<String> {
+    let (other, _) = pressers[i]?;
     let segment = partner
         .body()
         .colliders()
@@ -542,10 +589,12 @@ pub fn run_with_controller<C: Controller + ?Sized>(
     let mut t = 0.0;
     let mut step = 0u64;
     for frame in 0..max_frames {
+        let mut pressers: FramePressers = [None; SENSOR_COUNT];
         for _ in 0..substeps {
             let obs = partner.observe(&world.physics);
             partner.act(&mut world.physics, t, &obs);
             world.step();
+            note_pressers(&world, &mut pressers);
             step += 1;
             t = step as f64 * dt;
         }
@@ -631,6 +680,19 @@ pub fn run_with_controller<C: Controller + ?Sized>(
         for (k, v) in tick.targets.iter().enumerate() {
             s.joint_travel_rad = s.joint_travel_rad.max((v - first_targets[k]).abs());
         }
+        let pad_n = world.pad_forces_n();
+        s.arm_pad_force_sum_n += (0..SENSOR_COUNT)
+            .filter(|&i| !torso_pad[i])
+            .map(|i| pad_n[i])
+            .sum::<f64>();
+        let foam = world.foam_force_by_link_n();
+        s.foam_force_sum_by_link_n.resize(foam.len(), 0.0);
+        for (l, (sum, f)) in s.foam_force_sum_by_link_n.iter_mut().zip(&foam).enumerate() {
+            *sum += f;
+            if l != model.root() {
+                s.arm_foam_force_sum_n += f;
+            }
+        }
         for (readings, peak) in [(&raw, &mut s.peak), (&robot_raw, &mut s.robot_peak)] {
             let (peak_i, &peak_raw) = readings
                 .iter()
@@ -642,7 +704,7 @@ pub fn run_with_controller<C: Controller + ?Sized>(
                     t_s: t,
                     sensor: model.sensors()[peak_i].name.clone(),
                     raw: peak_raw,
-                    pressed_by: pressed_by(&world, &partner, peak_i),
+                    pressed_by: pressed_by(&pressers, &partner, peak_i),
                     partner_phase: partner.phase(),
                 });
             }

@@ -18,9 +18,17 @@ fn every_sensor_responds_monotonically_with_small_crosstalk() {
     let gain = cfg.sensor.gain_n_per_count;
     for s in &report.sensors {
         assert!(s.monotonic, "{} not monotonic: {:?}", s.name, s.response);
-        // The top rung reads the probe force through the gain (lag settled, within 5 %).
+        // The top rung reads the probe force's normal share through the gain (lag
+        // settled, within 5 %); the arm yields little (the hand pads turn most, 2.8°
+        // at 40 N).
         let top = s.response.last().unwrap();
-        let want = top.force_n / gain;
+        assert!(
+            top.tilt_deg < 30.0,
+            "{}: turned {:.1}°",
+            s.name,
+            top.tilt_deg
+        );
+        let want = top.force_n * top.tilt_deg.to_radians().cos() / gain;
         assert!(
             (top.raw - want).abs() < 0.05 * want,
             "{}: {} counts vs {want}",

@@ -93,6 +93,7 @@ fn standard_hug_end_to_end() {
     check_peak(&m, &out);
     check_infeasible(&m, &out);
     check_robot_pressed(&m, &out);
+    check_unsensed(&m, &out);
     let peak = s.peak.as_ref().expect("a peak");
     let by = peak
         .pressed_by
@@ -165,6 +166,39 @@ fn check_robot_pressed(m: &RobotModel, out: &EpisodeOutput) {
     println!(
         "lowered {} chest/back and {} arm frame-pads; robot peak {top} raw",
         lowered[0], lowered[1]
+    );
+}
+
+/// The foam sums add up, and the embracing part of each arm (upper arm to hand,
+/// links 3–7) meets the partner with its pads: at most 5 % of the arms' contact lands
+/// on their bare foam (the pads tile those stretches and cover the hand's tip).
+fn check_unsensed(m: &RobotModel, out: &EpisodeOutput) {
+    let s = &out.summary;
+    assert_eq!(s.foam_force_sum_by_link_n.len(), m.links().len());
+    let arms: f64 = (0..m.links().len())
+        .filter(|&l| l != m.root())
+        .map(|l| s.foam_force_sum_by_link_n[l])
+        .sum();
+    assert!((arms - s.arm_foam_force_sum_n).abs() <= 1e-9 * arms.max(1.0));
+    assert!(s.arm_pad_force_sum_n > 0.0, "the arm pads carried nothing");
+    let share = s.unsensed_arm_share().expect("the arms touched");
+    assert!((0.0..=1.0).contains(&share));
+    let all = s.arm_foam_force_sum_n + s.arm_pad_force_sum_n;
+    let embrace: f64 = m
+        .links()
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| (3..=7).any(|k| l.name.ends_with(&format!("_link{k}"))))
+        .map(|(i, _)| s.foam_force_sum_by_link_n[i])
+        .sum();
+    println!(
+        "unsensed arm share {share:.3}; on links 3–7 {:.3}",
+        embrace / all
+    );
+    assert!(
+        embrace / all <= 0.05,
+        "links 3–7 foam took {:.3}",
+        embrace / all
     );
 }
 

@@ -156,12 +156,13 @@ fn robot_max(r: &online::TrialRecord) -> f64 {
 }
 
 #[test]
-#[ignore = "fails on the system as built (contact criteria without self-deformation, operator \
-            with the steady-press release cue, joints on 16 x 0.01 Gaussians, online keypoint \
-            floor 3e3): only comfort_band fails — the left arm's contact reading over the \
-            partner's hold has median 1 raw (the right 35.5): that arm does not touch the \
-            partner; it releases 1.53 s after the cue. Under the old criteria, which counted \
-            the elbow crease as contact, only duration failed (released 2.06 s after the cue)"]
+#[ignore = "fails on the system as built (contact criteria without self-deformation, hand pads \
+            over the fingertips, joints on 16 x 0.01 Gaussians, online keypoint floor 3e3, quick \
+            preset, 12 of 12 demos kept): comfort_band, duration and release fail — both arms \
+            touch for 1.0 s, then the contact readings over the partner's hold have medians 1 \
+            (left) and 3 (right) raw, and no release is judged before the 30 s cut. Before the \
+            hand pads covered the fingertips only comfort_band failed (left median 1, right \
+            35.5; released 1.53 s after the cue)"]
 fn standard_hug_with_the_seen_partner_succeeds() {
     let run = trial(Behaviour::StandardHugShort, 6);
     assert!(run.record.seen);
@@ -210,12 +211,12 @@ fn hold_and_approach_velocity(run: &TrialRun) -> (f64, f64) {
 }
 
 #[test]
-#[ignore = "fails on the system as built (contact criteria without self-deformation, operator \
-            with the steady-press release cue, joints on 16 x 0.01 Gaussians, online keypoint \
-            floor 3e3, quick preset, 10 of 12 demos kept): the trial succeeds — it holds \
-            (contact medians 38 / 27 raw, both arms in contact 4.7 s) and releases 1.65 s after \
-            the partner's cue — but the phase only slows during the hold (0.054 /s vs 0.132 /s \
-            on the approach; the test asks < 25 %)"]
+#[ignore = "fails on the system as built (contact criteria without self-deformation, hand pads \
+            over the fingertips, joints on 16 x 0.01 Gaussians, online keypoint floor 3e3, quick \
+            preset, 12 of 12 demos kept): the trial succeeds — it holds (contact medians 12 / 25 \
+            raw, both arms in contact 2.9 s) and releases 1.56 s after the partner's cue — but \
+            the phase only slows during the hold (0.074 /s vs 0.126 /s on the approach; the test \
+            asks < 25 %)"]
 fn long_hug_holds_phase_during_the_hold_and_releases_after_the_partner() {
     let run = trial(Behaviour::StandardHugLong, 0);
     let (hold, approach) = hold_and_approach_velocity(&run);

@@ -222,12 +222,11 @@ fn faults_keep_the_filter_finite() {
 /// `safety` criterion). KNOWN TO FAIL on this small protocol (a dataset of 8 demos):
 /// under three presets the robot itself passes the cap in one of the two trials.
 #[test]
-#[ignore = "known failure (operator with the steady-press release cue, joints on 16 x 0.01 \
-            Gaussians, online keypoint floor 3e3, process noise 1e-7): the robot applies 255 raw \
-            with no fault, under stuck_left_upper_arm and under occlusion_1s; 113-177 under the \
-            others (the same with the contact criteria of session 7). With the keypoint floor 1e4: 201 under stuck_left_upper_arm and 255 under the \
-            combined fault only; with the old operator's demos: 204 under dead_back, 255 under both \
-            occlusions"]
+#[ignore = "known failure (hand pads over the fingertips, operator with the steady-press \
+            release cue, joints on 16 x 0.01 Gaussians, online keypoint floor 3e3, process noise \
+            1e-7): the robot applies 216 raw under occlusion_3s and 205 under the combined fault; \
+            108-170 under the others (125 with no fault). Before the hand pads covered the \
+            fingertips: 255 with no fault, under stuck_left_upper_arm and under occlusion_1s"]
 fn every_fault_keeps_the_robot_under_the_safety_cap() {
     let rep = fault_report(&benchmarks::online::Faults::PRESETS);
     for f in &rep.faults {

@@ -36,9 +36,11 @@
 //! every oracle. `hand_hold` tests switch `hand_hold_in_offsets` on, which is now the
 //! default too (with the cap taper and the capped motor lead; the ignore reasons give
 //! the figures under those defaults: the closing reference is worse with them, 0.35 m
-//! hands 46 / 48 raw short, while the operator blend no longer freezes). The text
-//! below was measured with the earlier defaults (hand hold off, no cap taper; figures
-//! L / R):
+//! hands 46 / 48 raw short, while the operator blend no longer freezes). The ignore
+//! reasons were re-measured once the hand pads covered the fingertips (hands now read
+//! where their tips meet the cylinder; the 0.45 m closing reference releases in 1.30 s
+//! instead of 1.10 s). The text below was measured with the earlier defaults (hand
+//! hold off, no cap taper, hand tips unsensed; figures L / R):
 //!
 //! Open reference (`cylinder_*_m`, default controller, `#[ignore]`d): the pads head
 //! along their own normals from pads 0.15–0.55 m off the cylinder, so the hands sweep
@@ -114,14 +116,18 @@ const END_S: f64 = 5.5;
 const SETTLE_LIMIT_S: f64 = 2.0;
 /// Documented release time (s).
 const RELEASE_LIMIT_S: f64 = 1.0;
-/// Elbow opening of the reference embrace relative to `robots::EMBRACE_LEFT` (rad).
+/// The embrace this rig's open reference starts from: `robots::EMBRACE_LEFT` as it
+/// was when the rig was laid out (elbow −0.9 rad; the model's embrace now has −0.7 so
+/// that its longer hand pads do not overlap), kept so the figures stay comparable.
+const RIG_EMBRACE_LEFT: [f64; 7] = [-1.45, 1.5, 0.0, -0.9, 0.0, 2.4, 0.0];
+/// Elbow opening of the reference embrace relative to `RIG_EMBRACE_LEFT` (rad).
 const ELBOW_OPEN_RAD: f64 = 0.3;
-/// Shoulder raise of the reference embrace relative to `robots::EMBRACE_LEFT` (rad).
+/// Shoulder raise of the reference embrace relative to `RIG_EMBRACE_LEFT` (rad).
 const SHOULDER_RAISE_RAD: f64 = 0.1;
 /// Gap between the chest pads' surface and the cylinder (m).
 const CHEST_GAP_M: f64 = 0.03;
 
-/// Reference posture: `robots::EMBRACE_LEFT` (mirrored for the right arm) with the
+/// Reference posture: `RIG_EMBRACE_LEFT` (mirrored for the right arm) with the
 /// elbow (j4) opened by `ELBOW_OPEN_RAD`, so the hands stay clear of each other and
 /// no pad touches even the largest cylinder: the controller has to wrap in; and the
 /// shoulder (j1) raised by `SHOULDER_RAISE_RAD` to −1.35 rad, inside the sensor
@@ -129,7 +135,7 @@ const CHEST_GAP_M: f64 = 0.03;
 /// at −1.45 the upper-arm foam reads a false 1–2 raw in the reference posture itself,
 /// which no controller could release below 2 raw.
 fn embrace_q(model: &RobotModel) -> Vec<f64> {
-    let mut left = robots::EMBRACE_LEFT;
+    let mut left = RIG_EMBRACE_LEFT;
     left[3] += ELBOW_OPEN_RAD;
     left[0] += SHOULDER_RAISE_RAD;
     let right = mirror_arm_q(&left);
@@ -553,19 +559,19 @@ fn cylinder_0_45_m_safety_and_release() {
 }
 
 #[test]
-#[ignore = "measured (defaults: hand hold on, cap taper): hands 49.6 / 49.4 raw off, distal forearms 49.5 / 49.5 raw off (left / right), none settles in 2 s; release 0.43 s; largest reading 4 raw"]
+#[ignore = "measured (defaults: hand hold on, cap taper; hand pads over the fingertips): hands 49.6 / 49.4 raw off, distal forearms 49.5 / 49.5 raw off (left / right), none settles in 2 s; release 0.43 s; largest reading 3 raw"]
 fn cylinder_0_25_m() {
     check_all(0.25, &RetargetConfig::default(), Reference::Open);
 }
 
 #[test]
-#[ignore = "measured (defaults: hand hold on, cap taper): hands 49.5 / 49.5 raw off, distal forearms 40.1 / 29.6 (in band after 3.40 s) raw off (left / right), none settles in 2 s; release 0.27 s; largest reading 58 raw"]
+#[ignore = "measured (defaults: hand hold on, cap taper; hand pads over the fingertips): hands 49.5 / 49.5 raw off, distal forearms 37.8 / 30.3 raw off (left / right), none settles in 2 s; release 0.37 s; largest reading 69 raw"]
 fn cylinder_0_35_m() {
     check_all(0.35, &RetargetConfig::default(), Reference::Open);
 }
 
 #[test]
-#[ignore = "measured (defaults: hand hold on, cap taper): hands 42.2 / 49.4 raw off, distal forearms 30.6 / 27.4 raw off (left / right), none settles in 2 s; release 0.37 s; largest reading 134 raw"]
+#[ignore = "measured (defaults: hand hold on, cap taper; hand pads over the fingertips): hands 41.1 / 49.4 raw off, distal forearms 35.6 (in band after 3.47 s) / 20.4 raw off (left / right), none settles in 2 s; release 0.37 s; largest reading 136 raw"]
 fn cylinder_0_45_m() {
     check_all(0.45, &RetargetConfig::default(), Reference::Open);
 }
@@ -583,19 +589,19 @@ fn wrap_options() -> RetargetConfig {
 }
 
 #[test]
-#[ignore = "measured (defaults: hand hold on, cap taper): hands 47.9 / 49.4 raw off, distal forearms 34.7 / 24.6 raw off (left / right), none settles in 2 s; release 0.37 s; largest reading 184 raw"]
+#[ignore = "measured (defaults: hand hold on, cap taper; hand pads over the fingertips): hands 49.6 / 49.4 raw off, distal forearms 18.1 / 19.9 raw off (left / right), none settles in 2 s; release 0.27 s; largest reading 36 raw"]
 fn cylinder_0_25_m_wrap_options() {
     check_all(0.25, &wrap_options(), Reference::Open);
 }
 
 #[test]
-#[ignore = "measured (defaults: hand hold on, cap taper): hands 24.6 / 13.0 raw off, distal forearms 8.3 / 9.8 raw off (left / right), none settles in 2 s; release 0.37 s; largest reading 65 raw"]
+#[ignore = "measured (defaults: hand hold on, cap taper; hand pads over the fingertips): hands 25.5 / 25.5 raw off, distal forearms 16.8 / 9.7 raw off (left / right), none settles in 2 s; release 0.30 s; largest reading 53 raw"]
 fn cylinder_0_35_m_wrap_options() {
     check_all(0.35, &wrap_options(), Reference::Open);
 }
 
 #[test]
-#[ignore = "measured (defaults: hand hold on, cap taper): hands 19.1 / 24.2 raw off, distal forearms 4.8 (in band after 2.80 s) / 1.8 (in band after 3.33 s) raw off (left / right), none settles in 2 s; release 0.40 s; largest reading 56 raw"]
+#[ignore = "measured (defaults: hand hold on, cap taper; hand pads over the fingertips): hands 27.2 / 37.7 raw off, distal forearms 8.3 / 32.1 raw off (left / right), none settles in 2 s; release 0.37 s; largest reading 111 raw"]
 fn cylinder_0_45_m_wrap_options() {
     check_all(0.45, &wrap_options(), Reference::Open);
 }
@@ -684,25 +690,25 @@ fn cylinder_0_35_m_closing_reference_safety_and_release() {
 }
 
 #[test]
-#[ignore = "measured (defaults: hand hold on, cap taper): release 1.10 s (limit 1 s); largest reading 166 raw"]
+#[ignore = "measured (defaults: hand hold on, cap taper; hand pads over the fingertips): release 1.30 s (limit 1 s); largest reading 174 raw"]
 fn cylinder_0_45_m_closing_reference_safety_and_release() {
     check_safety(0.45, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured (defaults: hand hold on, cap taper): hands 44.8 / 44.3 raw off, distal forearms 21.4 / 32.4 raw off (left / right), none settles in 2 s; release 0.77 s; largest reading 37 raw"]
+#[ignore = "measured (defaults: hand hold on, cap taper; hand pads over the fingertips): hands 43.4 / 44.3 raw off, distal forearms 72.7 / 3.6 raw off (left / right), none settles in 2 s; release 0.77 s; largest reading 167 raw"]
 fn cylinder_0_25_m_closing_reference() {
     check_all(0.25, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured (defaults: hand hold on, cap taper): hands 45.5 / 48.1 raw off, distal forearms 8.9 / 7.4 raw off (left / right), none settles in 2 s; release 0.77 s; largest reading 114 raw"]
+#[ignore = "measured (defaults: hand hold on, cap taper; hand pads over the fingertips): hands 44.7 / 48.6 raw off, distal forearms 30.6 / 6.3 (in band after 3.30 s) raw off (left / right), none settles in 2 s; release 0.77 s; largest reading 107 raw"]
 fn cylinder_0_35_m_closing_reference() {
     check_all(0.35, &RetargetConfig::default(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured (defaults: hand hold on, cap taper): hands 17.5 / 45.5 raw off, distal forearms 24.8 / 33.3 raw off (left / right), none settles in 2 s; release 1.10 s; largest reading 166 raw"]
+#[ignore = "measured (defaults: hand hold on, cap taper; hand pads over the fingertips): hands 44.7 / 23.4 raw off, distal forearms 12.2 / 5.6 raw off (left / right), none settles in 2 s; release 1.30 s; largest reading 174 raw"]
 fn cylinder_0_45_m_closing_reference() {
     check_all(0.45, &RetargetConfig::default(), Reference::Closing);
 }
@@ -718,25 +724,25 @@ fn cylinder_0_35_m_closing_reference_hand_hold_safety_and_release() {
 }
 
 #[test]
-#[ignore = "measured (defaults: hand hold on, cap taper): release 1.10 s (limit 1 s); largest reading 166 raw"]
+#[ignore = "measured (defaults: hand hold on, cap taper; hand pads over the fingertips): release 1.30 s (limit 1 s); largest reading 174 raw"]
 fn cylinder_0_45_m_closing_reference_hand_hold_safety_and_release() {
     check_safety(0.45, &hand_hold(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured (defaults: hand hold on, cap taper): hands 49.6 / 49.4 raw off, distal forearms 49.5 / 49.5 raw off (left / right), none settles in 2 s; release 0.77 s; largest reading 3 raw"]
+#[ignore = "measured (defaults: hand hold on, cap taper; hand pads over the fingertips): hands 49.6 / 31.3 raw off, distal forearms 2.1 / 4.0 raw off (left / right), none settles in 2 s; release 1.07 s; largest reading 88 raw"]
 fn cylinder_0_25_m_closing_reference_wrap_options() {
     check_all(0.25, &hand_hold_wrap(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured (defaults: hand hold on, cap taper): hands 49.4 / 49.5 raw off, distal forearms 48.2 / 42.5 raw off (left / right), none settles in 2 s; release 0.67 s; largest reading 210 raw"]
+#[ignore = "measured (defaults: hand hold on, cap taper; hand pads over the fingertips): hands 30.3 / 48.3 raw off, distal forearms 7.8 (in band after 3.30 s) / 5.0 raw off (left / right), none settles in 2 s; release 1.33 s; largest reading 111 raw"]
 fn cylinder_0_35_m_closing_reference_wrap_options() {
     check_all(0.35, &hand_hold_wrap(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured (defaults: hand hold on, cap taper): hands 48.6 / 4.0 (in band after 3.43 s) raw off, distal forearms 17.4 (in band after 3.47 s) / 49.2 raw off (left / right), none settles in 2 s; release 1.30 s; largest reading 123 raw"]
+#[ignore = "measured (defaults: hand hold on, cap taper; hand pads over the fingertips): hands 47.6 / 0.2 raw off, distal forearms 1.5 / 34.0 raw off (left / right), none settles in 2 s; release 1.07 s; largest reading 110 raw"]
 fn cylinder_0_45_m_closing_reference_wrap_options() {
     check_all(0.45, &hand_hold_wrap(), Reference::Closing);
 }
@@ -757,19 +763,19 @@ fn cylinder_0_45_m_operator_blend_hand_hold_safety_and_release() {
 }
 
 #[test]
-#[ignore = "measured (defaults: hand hold on, cap taper): hands 35.2 / 41.5 raw off, distal forearms 5.7 / 49.5 raw off (left / right), none settles in 2 s; release 1.00 s; largest reading 187 raw"]
+#[ignore = "measured (defaults: hand hold on, cap taper; hand pads over the fingertips): hands 48.2 / 49.4 raw off, distal forearms 11.1 / 49.5 raw off (left / right), none settles in 2 s; release 0.93 s; largest reading 74 raw"]
 fn cylinder_0_25_m_operator_blend() {
     check_all(0.25, &RetargetConfig::default(), Reference::OperatorBlend);
 }
 
 #[test]
-#[ignore = "measured (defaults: hand hold on, cap taper): hands 34.2 / 20.2 raw off, distal forearms 34.5 / 13.5 raw off (left / right), none settles in 2 s; release 0.93 s; largest reading 116 raw"]
+#[ignore = "measured (defaults: hand hold on, cap taper; hand pads over the fingertips): hands 26.3 / 38.0 raw off, distal forearms 0.6 (in band after 3.47 s) / 19.3 (in band after 3.43 s) raw off (left / right), none settles in 2 s; release 0.87 s; largest reading 78 raw"]
 fn cylinder_0_35_m_operator_blend() {
     check_all(0.35, &RetargetConfig::default(), Reference::OperatorBlend);
 }
 
 #[test]
-#[ignore = "measured (defaults: hand hold on, cap taper): hands 17.1 / 43.3 raw off, distal forearms 49.3 / 49.6 raw off (left / right), none settles in 2 s; release 0.90 s; largest reading 37 raw"]
+#[ignore = "measured (defaults: hand hold on, cap taper; hand pads over the fingertips): hands 21.1 / 34.0 raw off, distal forearms 4.5 / 16.4 (in band after 3.23 s) raw off (left / right), none settles in 2 s; release 0.87 s; largest reading 90 raw"]
 fn cylinder_0_45_m_operator_blend() {
     check_all(0.45, &RetargetConfig::default(), Reference::OperatorBlend);
 }

@@ -288,6 +288,41 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
             long.len()
         );
     }
+    let unsensed: Vec<f64> = hugs
+        .iter()
+        .filter_map(|t| t.unsensed_arm_contact_share)
+        .collect();
+    let worst = unsensed.iter().copied().fold(f64::NAN, f64::max);
+    if let Some(m) = med(unsensed.clone()) {
+        // Mean share per link over the hugs that touched anything, largest first.
+        let mut by_link: std::collections::BTreeMap<&str, f64> = Default::default();
+        for t in &hugs {
+            for (l, v) in &t.unsensed_arm_contact_by_link {
+                *by_link.entry(l.as_str()).or_default() += v / unsensed.len() as f64;
+            }
+        }
+        let mut links: Vec<_> = by_link.into_iter().collect();
+        links.sort_by(|a, b| b.1.total_cmp(&a.1));
+        let top: Vec<String> = links
+            .iter()
+            .take(4)
+            .map(|(l, v)| format!("{l} {:.1} %", 100.0 * v))
+            .collect();
+        let _ = writeln!(
+            o,
+            "\nUnsensed arm contact: of the contact force on the robot's arms, the share on bare foam \
+             (between or beyond pads, read by no sensor; `unsensed_arm_contact_share`) has median {:.1} % \
+             over {} hug trials (largest {:.1} %). Mean share by link: {}.",
+            100.0 * m,
+            unsensed.len(),
+            100.0 * worst,
+            if top.is_empty() {
+                "none".to_string()
+            } else {
+                top.join(", ")
+            }
+        );
+    }
     let _ = writeln!(o, "\n## Inferred vs realised force (paper Fig. 9)\n");
     let _ = writeln!(o, "{}.\n", g.definition);
     let _ = writeln!(

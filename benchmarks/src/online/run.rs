@@ -162,6 +162,15 @@ pub struct TrialRecord {
     pub max_robot_force_pressed_by: Option<String>,
     /// Largest reference force the model asked (raw).
     pub max_reference_raw: f64,
+    /// Share of the arms' contact force that landed on bare foam, which no sensor
+    /// reads (`sim::episode::EpisodeSummary::unsensed_arm_share`); `None` if the arms
+    /// touched nothing. Absent in files written before it existed.
+    #[serde(default)]
+    pub unsensed_arm_contact_share: Option<f64>,
+    /// That share split by arm link (link name → share of the arms' contact force on
+    /// that link's bare foam); links whose foam touched nothing are left out.
+    #[serde(default)]
+    pub unsensed_arm_contact_by_link: std::collections::BTreeMap<String, f64>,
     /// Partner release cue → robot release (s).
     pub release_delay_s: Option<f64>,
     /// Partner arm raise → robot arms raised (s).
@@ -191,6 +200,20 @@ pub struct TrialRecord {
     pub stature_percentile: f64,
     /// What the robot did, in words.
     pub outcome: String,
+}
+
+/// Per arm link, the share of the arms' contact force that landed on its bare foam.
+fn unsensed_by_link(
+    s: &sim::episode::EpisodeSummary,
+    robot: &robots::RobotModel,
+) -> std::collections::BTreeMap<String, f64> {
+    let all = s.arm_foam_force_sum_n + s.arm_pad_force_sum_n;
+    s.foam_force_sum_by_link_n
+        .iter()
+        .enumerate()
+        .filter(|&(l, &f)| l != robot.root() && f > 0.0 && all > 0.0)
+        .filter_map(|(l, &f)| Some((robot.links().get(l)?.name.clone(), f / all)))
+        .collect()
 }
 
 /// A trial with its traces (for the figures).
@@ -399,6 +422,8 @@ pub fn run_trial(
             .as_ref()
             .and_then(|p| p.pressed_by.clone()),
         max_reference_raw: v.max_reference_raw,
+        unsensed_arm_contact_share: out.summary.unsensed_arm_share(),
+        unsensed_arm_contact_by_link: unsensed_by_link(&out.summary, ctx.robot),
         release_delay_s: v.release_delay_s,
         raise_delay_s: v.raise_delay_s,
         duration_s: out.summary.duration_s,

@@ -39,6 +39,8 @@ pub struct HugStats {
     /// Largest raw sensor reading, and the largest mean pad force (N).
     pub max_raw: u8,
     pub max_pad_n: f64,
+    /// Where and when (s) `max_raw` was first read.
+    pub max_raw_at: (String, f64),
     /// Frames with any raw reading at full scale (255).
     pub saturated_frames: usize,
     /// Kinetic energy of every dynamic body (J), per frame.
@@ -120,6 +122,7 @@ pub fn endless_hug(seconds: f64, squeeze: Squeeze, seed: u64) -> HugStats {
         max_velocity_at: (0.0, 0),
         velocity_ratio: Vec::with_capacity(frames),
         max_raw: 0,
+        max_raw_at: (String::new(), 0.0),
         max_pad_n: 0.0,
         saturated_frames: 0,
         kinetic_j: Vec::with_capacity(frames),
@@ -211,7 +214,15 @@ pub fn endless_hug(seconds: f64, squeeze: Squeeze, seed: u64) -> HugStats {
         st.all_finite &= q.iter().chain(&qd).chain(&mean).all(|v| v.is_finite())
             && ke.is_finite()
             && tick.targets.iter().all(|v| v.is_finite());
-        st.max_raw = st.max_raw.max(raw.iter().copied().max().unwrap_or(0));
+        if let Some((i, &r)) = raw
+            .iter()
+            .enumerate()
+            .max_by_key(|&(i, r)| (*r, std::cmp::Reverse(i)))
+            && r > st.max_raw
+        {
+            st.max_raw = r;
+            st.max_raw_at = (model.sensors()[i].name.clone(), t);
+        }
         st.saturated_frames += usize::from(raw.contains(&255));
         st.max_pad_n = mean.iter().copied().fold(st.max_pad_n, f64::max);
         st.kinetic_j.push(ke);
@@ -282,7 +293,7 @@ impl HugStats {
         println!("{label}: operator events {}", self.operator_events);
         println!(
             "{label}: {:.0} s simulated in {:.1} s wall; hold from {:?} s, final phase {:?}; both arms in contact {} of {} frames (at end: {}); \
-             joint limit margin min {:.4} rad; |qd|/limit max {:.3} (at {:.2} s, dof {}; after hold start + 5 s: {:.3}); sensors max raw {} (saturated frames {}), max pad {:.1} N; \
+             joint limit margin min {:.4} rad; |qd|/limit max {:.3} (at {:.2} s, dof {}; after hold start + 5 s: {:.3}); sensors max raw {} ({} at {:.2} s; saturated frames {}), max pad {:.1} N; \
              kinetic energy max {:.3} J (after hold start + 5 s: {:.3} J); all finite {}",
             self.simulated_s,
             self.wall_s,
@@ -297,6 +308,8 @@ impl HugStats {
             self.max_velocity_at.1,
             self.max_velocity_ratio_from(self.hold_start_s.unwrap_or(0.0) + 5.0),
             self.max_raw,
+            self.max_raw_at.0,
+            self.max_raw_at.1,
             self.saturated_frames,
             self.max_pad_n,
             self.kinetic_j.iter().copied().fold(0.0, f64::max),
