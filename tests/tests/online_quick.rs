@@ -459,8 +459,35 @@ fn the_scripted_operator_reference_run() {
             assert!(t.success, "operator {}: failed {:?}", t.behaviour, t.failed);
         }
     }
+    // The unsensed-contact figures: a share in [0, 1] wherever the arms touched, doing
+    // nothing touches nothing, and the per-link shares add up to the whole.
+    for t in &run.result.trials {
+        let by_link: f64 = t.unsensed_arm_contact_by_link.values().sum();
+        match t.unsensed_arm_contact_share {
+            Some(share) => {
+                assert!((0.0..=1.0).contains(&share), "{}: {share}", t.behaviour);
+                assert!(
+                    (by_link - share).abs() < 1e-9,
+                    "{}: {by_link} vs {share}",
+                    t.behaviour
+                );
+            }
+            None => assert!(t.unsensed_arm_contact_by_link.is_empty()),
+        }
+        if t.behaviour == "doing_nothing" {
+            assert_eq!(t.unsensed_arm_contact_share, None, "doing nothing touched");
+        }
+        if t.behaviour.starts_with("standard_hug") {
+            assert!(
+                t.unsensed_arm_contact_share.is_some(),
+                "{}: no arm contact",
+                t.behaviour
+            );
+        }
+    }
     let md = online::online_markdown(&run.result, "");
     assert!(md.contains("Reference run: the robot is driven by the scripted teleoperator"));
+    assert!(md.contains("Unsensed arm contact:"), "{md}");
 }
 
 /// `online --record`: the trial's recording holds every frame with the sensors the
