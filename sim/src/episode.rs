@@ -380,8 +380,18 @@ impl EpisodeSummary {
     /// Share of the arms' contact force that landed on bare foam, unsensed; `None`
     /// if the arms touched nothing.
     pub fn unsensed_arm_share(&self) -> Option<f64> {
+        self.unsensed_share_of(self.arm_foam_force_sum_n)
+    }
+
+    /// Share of the arms' contact force on link `link`'s bare foam; `None` if the arms
+    /// touched nothing or the link is not in the summary.
+    pub fn unsensed_link_share(&self, link: usize) -> Option<f64> {
+        self.unsensed_share_of(*self.foam_force_sum_by_link_n.get(link)?)
+    }
+
+    fn unsensed_share_of(&self, foam_n: f64) -> Option<f64> {
         let all = self.arm_foam_force_sum_n + self.arm_pad_force_sum_n;
-        (all > 0.0).then(|| self.arm_foam_force_sum_n / all)
+        (all > 0.0).then(|| foam_n / all)
     }
 }
 
@@ -484,8 +494,8 @@ impl EpisodeOutput {
 type FramePressers = [Option<(ColliderHandle, f64)>; SENSOR_COUNT];
 
 /// Folds the last physics step's pad contacts into `pressers`: only pads that carry
-/// force are looked up.
-fn note_pressers(world: &RobotWorld, pressers: &mut FramePressers) {
+/// force are looked up. Returns that step's pad forces (N).
+fn note_pressers(world: &RobotWorld, pressers: &mut FramePressers) -> [f64; SENSOR_COUNT] {
     let f = world.pad_forces_n();
     for (i, slot) in pressers.iter_mut().enumerate() {
         if f[i] <= 0.0 {
@@ -500,6 +510,7 @@ fn note_pressers(world: &RobotWorld, pressers: &mut FramePressers) {
             *slot = Some((h, n));
         }
     }
+    f
 }
 
 /// What pressed sensor `i` hardest during the frame (see [`PeakContact`]).
@@ -590,11 +601,12 @@ pub fn run_with_controller<C: Controller + ?Sized>(
     let mut step = 0u64;
     for frame in 0..max_frames {
         let mut pressers: FramePressers = [None; SENSOR_COUNT];
+        let mut pad_n = [0.0; SENSOR_COUNT];
         for _ in 0..substeps {
             let obs = partner.observe(&world.physics);
             partner.act(&mut world.physics, t, &obs);
             world.step();
-            note_pressers(&world, &mut pressers);
+            pad_n = note_pressers(&world, &mut pressers);
             step += 1;
             t = step as f64 * dt;
         }
@@ -680,7 +692,7 @@ pub fn run_with_controller<C: Controller + ?Sized>(
         for (k, v) in tick.targets.iter().enumerate() {
             s.joint_travel_rad = s.joint_travel_rad.max((v - first_targets[k]).abs());
         }
-        let pad_n = world.pad_forces_n();
+        // Pad forces of the frame's last step, as the foam's below.
         s.arm_pad_force_sum_n += (0..SENSOR_COUNT)
             .filter(|&i| !torso_pad[i])
             .map(|i| pad_n[i])

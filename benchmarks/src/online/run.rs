@@ -202,17 +202,20 @@ pub struct TrialRecord {
     pub outcome: String,
 }
 
-/// Per arm link, the share of the arms' contact force that landed on its bare foam.
+/// Per arm link that touched anything, the share of the arms' contact force that
+/// landed on its bare foam.
 fn unsensed_by_link(
     s: &sim::episode::EpisodeSummary,
     robot: &robots::RobotModel,
 ) -> std::collections::BTreeMap<String, f64> {
-    let all = s.arm_foam_force_sum_n + s.arm_pad_force_sum_n;
-    s.foam_force_sum_by_link_n
-        .iter()
-        .enumerate()
-        .filter(|&(l, &f)| l != robot.root() && f > 0.0 && all > 0.0)
-        .filter_map(|(l, &f)| Some((robot.links().get(l)?.name.clone(), f / all)))
+    (0..s.foam_force_sum_by_link_n.len())
+        .filter(|&l| l != robot.root() && s.foam_force_sum_by_link_n[l] > 0.0)
+        .filter_map(|l| {
+            Some((
+                robot.links().get(l)?.name.clone(),
+                s.unsensed_link_share(l)?,
+            ))
+        })
         .collect()
 }
 
