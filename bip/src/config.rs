@@ -19,6 +19,20 @@ pub enum Features {
     Group,
 }
 
+/// How the ensemble update treats the measurement noise.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum EnsembleUpdate {
+    /// Stochastic EnKF (intprim's form): each member is updated towards the observation plus
+    /// its own draw of N(0, R), so the filter's path depends on its seed.
+    #[default]
+    Perturbed,
+    /// Deterministic EnKF (Sakov & Oke 2008): the mean takes the Kalman update and each
+    /// member's anomaly half the gain; no draws, so small ensembles take no sampling noise
+    /// from R.
+    Deterministic,
+}
+
 /// MIFS parameters (used when `features = "mifs"`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -128,6 +142,8 @@ pub struct BipConfig {
     /// Keep every member's phase velocity ≥ 0 (after each prediction and update): the
     /// interaction may halt but never runs backwards. Off: intprim's unconstrained filter.
     pub monotone_phase: bool,
+    /// Ensemble update form (perturbed observations or deterministic).
+    pub update: EnsembleUpdate,
     /// Added to each DoF's training reconstruction MSE to give R (DoF units²).
     pub r_floor: f64,
     /// Per-kind floors overriding `r_floor` for the DoFs of that kind.
@@ -152,6 +168,7 @@ impl Default for BipConfig {
             ols: None,
             process_noise: 1e-8,
             monotone_phase: false,
+            update: EnsembleUpdate::Perturbed,
             r_floor: 1e-4,
             kind_r_floors: Vec::new(),
             ensemble_size: None,

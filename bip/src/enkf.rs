@@ -1,8 +1,11 @@
-//! The ensemble Kalman update with perturbed observations, in ensemble space.
+//! The ensemble Kalman update, in ensemble space.
 //!
 //! With anomalies A = X − x̄1ᵀ (n × E), observation anomalies HA = HX − h̄1ᵀ (m × E) and
-//! innovations D = y1ᵀ + ε − HX (ε_j ~ N(0, R), centred over the members), the update is
+//! innovations D, the update is
 //! X ← X + A · HAᵀ S⁻¹ D / (E − 1),  S = HA HAᵀ / (E − 1) + R.
+//! Perturbed observations: D = y1ᵀ + ε − HX (ε_j ~ N(0, R), centred over the members).
+//! Deterministic (DEnKF, Sakov & Oke 2008): D = y1ᵀ − (HX + h̄1ᵀ)/2, i.e. the mean moves by
+//! the Kalman gain K = A HAᵀ S⁻¹ / (E − 1) times y − h̄ and every anomaly by −K·HA/2.
 //! The state covariance is never formed. With L the Cholesky factor of the small SPD system
 //! (S itself, m × m, when m ≤ E; otherwise Woodbury's E × E matrix
 //! M = (E−1)I + HAᵀR⁻¹HA, using HAᵀS⁻¹D = (E−1)M⁻¹HAᵀR⁻¹D), L⁻¹ is formed once and every
@@ -14,6 +17,7 @@ use nalgebra::{DMatrix, DVector};
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
+use crate::config::EnsembleUpdate;
 use crate::error::{Error, Result, data_err};
 
 /// Row means of a matrix.
@@ -111,15 +115,16 @@ pub(crate) fn gain(ha: &DMatrix<f64>, r: &[f64], d: &DMatrix<f64>) -> Result<Gai
 
 /// Updates the ensemble `x` (n × E, one member per column) in place given the members'
 /// predicted observations `hx` (m × E), the observation `y` (m) and the diagonal of R (m).
-/// Perturbations are drawn from `rng`.
+/// Perturbations (for [`EnsembleUpdate::Perturbed`]) are drawn from `rng`.
 pub fn ensemble_update<R: Rng + ?Sized>(
     x: &mut DMatrix<f64>,
     hx: &DMatrix<f64>,
     y: &[f64],
     r: &[f64],
+    mode: EnsembleUpdate,
     rng: &mut R,
 ) -> Result<()> {
-    ensemble_update_in(&mut Workspace::default(), x, hx, y, r, rng)
+    ensemble_update_in(&mut Workspace::default(), x, hx, y, r, mode, rng)
 }
 
 /// Buffers reused across updates (the large products would otherwise allocate, and fault
@@ -143,6 +148,7 @@ pub(crate) fn ensemble_update_in<R: Rng + ?Sized>(
     hx: &DMatrix<f64>,
     y: &[f64],
     r: &[f64],
+    mode: EnsembleUpdate,
     rng: &mut R,
 ) -> Result<()> {
     let (m, e) = hx.shape();
@@ -170,17 +176,29 @@ pub(crate) fn ensemble_update_in<R: Rng + ?Sized>(
     }
     let ha = subtract_mean(hx);
     let mut d = DMatrix::zeros(m, e);
-    for i in 0..m {
-        let sd = r[i].sqrt();
-        let mut row_sum = 0.0;
-        for j in 0..e {
-            let v: f64 = StandardNormal.sample(rng);
-            d[(i, j)] = sd * v;
-            row_sum += d[(i, j)];
+    match mode {
+        EnsembleUpdate::Perturbed => {
+            for i in 0..m {
+                let sd = r[i].sqrt();
+                let mut row_sum = 0.0;
+                for j in 0..e {
+                    let v: f64 = StandardNormal.sample(rng);
+                    d[(i, j)] = sd * v;
+                    row_sum += d[(i, j)];
+                }
+                let mean = row_sum / e as f64;
+                for j in 0..e {
+                    d[(i, j)] += y[i] - mean - hx[(i, j)];
+                }
+            }
         }
-        let mean = row_sum / e as f64;
-        for j in 0..e {
-            d[(i, j)] += y[i] - mean - hx[(i, j)];
+        EnsembleUpdate::Deterministic => {
+            // h̄ = HX − HA, so y − (HX + h̄)/2 = y − HX + HA/2.
+            for i in 0..m {
+                for j in 0..e {
+                    d[(i, j)] = y[i] - hx[(i, j)] + 0.5 * ha[(i, j)];
+                }
+            }
         }
     }
     let g = gain(&ha, r, &d)?;

@@ -6,6 +6,7 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 use crate::basis::GaussianBasis;
+use crate::config::EnsembleUpdate;
 use crate::enkf::{Workspace, ensemble_update_in, row_mean};
 use crate::error::{Result, data_err};
 use crate::group::FeatureMap;
@@ -38,6 +39,7 @@ pub struct Filter {
     observed: Vec<usize>,
     process_noise: f64,
     monotone_phase: bool,
+    update: EnsembleUpdate,
     rng: ChaCha8Rng,
     steps: usize,
     obs: Vec<f64>,
@@ -57,6 +59,7 @@ impl Filter {
         r_diag: Vec<f64>,
         process_noise: f64,
         monotone_phase: bool,
+        update: EnsembleUpdate,
         rng: ChaCha8Rng,
     ) -> Self {
         let observed = layout.indices_with_role(Role::Observed);
@@ -73,6 +76,7 @@ impl Filter {
             observed,
             process_noise,
             monotone_phase,
+            update,
             rng,
             steps: 0,
             obs,
@@ -121,7 +125,15 @@ impl Filter {
             let hx = self.observe(&valid);
             let y: Vec<f64> = valid.iter().map(|&d| self.obs[d]).collect();
             let r: Vec<f64> = valid.iter().map(|&d| self.r_diag[d]).collect();
-            result = ensemble_update_in(&mut self.ws, &mut self.x, &hx, &y, &r, &mut self.rng);
+            result = ensemble_update_in(
+                &mut self.ws,
+                &mut self.x,
+                &hx,
+                &y,
+                &r,
+                self.update,
+                &mut self.rng,
+            );
             for j in 0..self.x.ncols() {
                 self.x[(0, j)] = self.x[(0, j)].clamp(0.0, 1.0);
                 if self.monotone_phase {

@@ -71,7 +71,9 @@ pub mod model;
 pub mod ols;
 
 pub use basis::GaussianBasis;
-pub use config::{BipConfig, Features, KindBasis, KindFloor, MifsConfig, OlsConfig, Variant};
+pub use config::{
+    BipConfig, EnsembleUpdate, Features, KindBasis, KindFloor, MifsConfig, OlsConfig, Variant,
+};
 pub use dataset::{Dataset, fill_gaps};
 pub use error::{Error, Result};
 pub use filter::{Filter, PhaseEstimate};

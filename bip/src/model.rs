@@ -458,6 +458,7 @@ impl Model {
             self.report.r_diag.clone(),
             self.config.process_noise,
             self.config.monotone_phase,
+            self.config.update,
             stream(seed, STREAM_FILTER),
         )
     }

@@ -1,6 +1,7 @@
 //! Oracle: with a large ensemble on a linear-Gaussian problem the ensemble update equals the
 //! Kalman filter update (mean exactly, covariance within sampling error).
 
+use bip::EnsembleUpdate;
 use bip::enkf::ensemble_update;
 use nalgebra::{DMatrix, DVector};
 use rand::SeedableRng;
@@ -33,8 +34,17 @@ fn kalman(
     (mu1, p1)
 }
 
-fn run(e: usize, seed: u64) -> (f64, f64, f64, f64) {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+struct Problem {
+    mu: DVector<f64>,
+    p_true: DMatrix<f64>,
+    x: DMatrix<f64>,
+    h: DMatrix<f64>,
+    r_diag: [f64; 3],
+    y: DVector<f64>,
+}
+
+/// A 4-d Gaussian prior sampled into `e` members, observed through a 3 × 4 H.
+fn problem(e: usize, rng: &mut ChaCha8Rng) -> Problem {
     let mu = DVector::from_vec(vec![1.0, -0.5, 0.3, 2.0]);
     let l = DMatrix::from_row_slice(
         4,
@@ -46,7 +56,7 @@ fn run(e: usize, seed: u64) -> (f64, f64, f64, f64) {
     let p_true = &l * l.transpose();
     let mut x = DMatrix::zeros(4, e);
     for j in 0..e {
-        let z = DVector::from_fn(4, |_, _| StandardNormal.sample(&mut rng));
+        let z = DVector::from_fn(4, |_, _| StandardNormal.sample(rng));
         x.set_column(j, &(&mu + &l * z));
     }
     let h = DMatrix::from_row_slice(
@@ -54,15 +64,41 @@ fn run(e: usize, seed: u64) -> (f64, f64, f64, f64) {
         4,
         &[1.0, 0.0, 0.5, 0.0, 0.0, 1.0, 0.0, -1.0, 0.3, 0.3, 0.3, 0.3],
     );
-    let r_diag = [0.2, 0.5, 0.1];
+    Problem {
+        mu,
+        p_true,
+        x,
+        h,
+        r_diag: [0.2, 0.5, 0.1],
+        y: DVector::from_vec(vec![1.5, -1.0, 1.2]),
+    }
+}
+
+fn run(e: usize, seed: u64) -> (f64, f64, f64, f64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let Problem {
+        mu,
+        p_true,
+        mut x,
+        h,
+        r_diag,
+        y,
+    } = problem(e, &mut rng);
     let r = DMatrix::from_diagonal(&DVector::from_row_slice(&r_diag));
-    let y = DVector::from_vec(vec![1.5, -1.0, 1.2]);
 
     let (m0, p0) = sample_cov(&x);
     let (kf_mu_s, kf_p_s) = kalman(&m0, &p0, &h, &r, &y);
     let (kf_mu_t, kf_p_t) = kalman(&mu, &p_true, &h, &r, &y);
     let hx = &h * &x;
-    ensemble_update(&mut x, &hx, y.as_slice(), &r_diag, &mut rng).unwrap();
+    ensemble_update(
+        &mut x,
+        &hx,
+        y.as_slice(),
+        &r_diag,
+        EnsembleUpdate::Perturbed,
+        &mut rng,
+    )
+    .unwrap();
     let (m1, p1) = sample_cov(&x);
     (
         (&m1 - &kf_mu_s).norm(),
@@ -70,6 +106,49 @@ fn run(e: usize, seed: u64) -> (f64, f64, f64, f64) {
         (&m1 - &kf_mu_t).norm(),
         (&p1 - &kf_p_t).norm() / kf_p_t.norm(),
     )
+}
+
+/// The deterministic update (DEnKF) draws nothing, whatever the ensemble size: the mean
+/// takes the Kalman update of the sample prior and the anomalies are (I − KH/2)A, so the
+/// covariance is (I − KH/2) P (I − KH/2)ᵀ — exactly, not within sampling error.
+#[test]
+fn deterministic_update_is_the_kalman_mean_with_half_gain_anomalies() {
+    for e in [3, 12, 150] {
+        let prob = problem(e, &mut ChaCha8Rng::seed_from_u64(e as u64));
+        let r = DMatrix::from_diagonal(&DVector::from_row_slice(&prob.r_diag));
+        let (m0, p0) = sample_cov(&prob.x);
+        let (kf_mu, _) = kalman(&m0, &p0, &prob.h, &r, &prob.y);
+        let s = &prob.h * &p0 * prob.h.transpose() + &r;
+        let k = &p0 * prob.h.transpose() * s.try_inverse().unwrap();
+        let half = DMatrix::identity(4, 4) - &k * &prob.h * 0.5;
+        let p_expected = &half * &p0 * half.transpose();
+        let hx = &prob.h * &prob.x;
+        let mut outs = Vec::new();
+        for seed in [1, 2] {
+            let mut x = prob.x.clone();
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            ensemble_update(
+                &mut x,
+                &hx,
+                prob.y.as_slice(),
+                &prob.r_diag,
+                EnsembleUpdate::Deterministic,
+                &mut rng,
+            )
+            .unwrap();
+            outs.push(x);
+        }
+        assert_eq!(outs[0], outs[1], "E = {e}: the rng changed the result");
+        let (m1, p1) = sample_cov(&outs[0]);
+        assert!(
+            (&m1 - &kf_mu).norm() < 1e-9,
+            "E = {e}: mean {m1} vs {kf_mu}"
+        );
+        assert!(
+            (&p1 - &p_expected).norm() < 1e-9 * p_expected.norm(),
+            "E = {e}: covariance {p1} vs {p_expected}"
+        );
+    }
 }
 
 #[test]

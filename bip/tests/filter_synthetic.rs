@@ -1,7 +1,7 @@
 //! Synthetic two-agent interaction: the partner (observed) moves a·sin(2πφ), the robot
 //! (controlled) answers a·sin(2πφ + 1); demos differ in length (speed) and amplitude a.
 
-use bip::{BipConfig, Dataset, DofKind, DofLayout};
+use bip::{BipConfig, Dataset, DofKind, DofLayout, EnsembleUpdate};
 use nalgebra::DMatrix;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -207,4 +207,36 @@ fn monotone_phase_never_runs_backwards() {
     // Halted near the turning point (φ = 0.5), neither followed back nor jumped ahead.
     assert!(end_mono.phase > 0.4 && end_mono.phase < 0.7, "{end_mono:?}");
     assert!(end_mono.velocity >= 0.0);
+}
+
+/// `update = "deterministic"` reaches the filter: without process noise it draws nothing,
+/// so two filter seeds give the same ensemble, where the perturbed update's do not; and it
+/// still tracks the interaction.
+#[test]
+fn deterministic_update_makes_the_filter_independent_of_its_seed() {
+    let ensemble_after = |update: EnsembleUpdate, seed: u64| {
+        let cfg = BipConfig {
+            process_noise: 0.0,
+            update,
+            ..BipConfig::default()
+        };
+        let model = cfg.fit(&training(1)).unwrap();
+        let mut f = model.filter_with_seed(seed);
+        for i in 0..80 {
+            let p = i as f64 / 99.0;
+            f.update(&[partner(p, 1.0), f64::NAN]).unwrap();
+        }
+        (f.ensemble().clone(), f.phase().phase)
+    };
+    let (det_a, phase_det) = ensemble_after(EnsembleUpdate::Deterministic, 1);
+    let (det_b, _) = ensemble_after(EnsembleUpdate::Deterministic, 2);
+    let (per_a, _) = ensemble_after(EnsembleUpdate::Perturbed, 1);
+    let (per_b, _) = ensemble_after(EnsembleUpdate::Perturbed, 2);
+    assert_eq!(det_a, det_b);
+    assert_ne!(per_a, per_b);
+    // 80 of 100 samples seen: the phase estimate is near 0.8.
+    assert!(
+        (phase_det - 0.8).abs() < 0.1,
+        "deterministic phase {phase_det}"
+    );
 }

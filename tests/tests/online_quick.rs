@@ -162,7 +162,9 @@ fn robot_max(r: &online::TrialRecord) -> f64 {
             touch for 1.0 s, then the contact readings over the partner's hold have medians 1 \
             (left) and 3 (right) raw, and no release is judged before the 30 s cut. Before the \
             hand pads covered the fingertips only comfort_band failed (left median 1, right \
-            35.5; released 1.53 s after the cue)"]
+            35.5; released 1.53 s after the cue). The same observations replayed through fresh \
+            filters (benchmarks/examples/replay_filter.rs, seeds 1-6) end at phase 0.08-1.00: \
+            with 12 members the outcome depends on the filter's own draws"]
 fn standard_hug_with_the_seen_partner_succeeds() {
     let run = trial(Behaviour::StandardHugShort, 6);
     assert!(run.record.seen);

@@ -1,0 +1,109 @@
+//! Replays a recorded online trial's observations (the partner's keypoints and the 61
+//! sensor readings) through a fresh filter of the Group + OLS model trained on a dataset,
+//! printing once per second the phase estimate, its spread, the phase velocity and the
+//! neck keypoint's observed vs predicted image row. Optionally every sensor reads 1 raw
+//! from a time on, which tells whether the robot's own readings or the partner's pose
+//! hold the phase (RESULTS.md, session 9).
+//!
+//! ```text
+//! hugbench online --data D --out O --trial N --record
+//! cargo run --release -p benchmarks --example replay_filter -- D O/episodes/<trial>.jsonl \
+//!     [--filter-seed S] [--flat-sensors-after T] [--deterministic]
+//! ```
+//! The filter is open-loop: the robot's recorded motion does not follow its estimate.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use benchmarks::dataset::load_dataset;
+use benchmarks::online::{self, OnlineConfig};
+use clap::Parser;
+use robots::RobotModel;
+
+#[derive(Parser)]
+struct Args {
+    /// Dataset the model is trained on (`hugbench generate`).
+    data: PathBuf,
+    /// Episode recording of an online trial (`hugbench online --record`).
+    episode: PathBuf,
+    /// Seed of the filter's random draws.
+    #[arg(long, default_value_t = 1)]
+    filter_seed: u64,
+    /// From this time (s) on, every sensor reads 1 raw (no contact).
+    #[arg(long)]
+    flat_sensors_after: Option<f64>,
+    /// Use the deterministic ensemble update instead of perturbed observations.
+    #[arg(long)]
+    deterministic: bool,
+}
+
+fn main() -> Result<()> {
+    let args = Args::parse();
+    let data = load_dataset(&args.data)?;
+    let mut cfg = OnlineConfig::default();
+    if args.deterministic {
+        cfg.bip.update = bip::EnsembleUpdate::Deterministic;
+    }
+    let trained = online::train(&data, online::parse_variant(&cfg.variant)?, &cfg.bip, 2020)?;
+    let robot = RobotModel::builtin()?;
+    let rec = sim::record::Recording::read(&args.episode)?;
+    let layout = trained.model.layout();
+    let neck = layout
+        .index_of("pose.neck_y")
+        .context("the model has no pose.neck_y DoF")?;
+    // Dataset sensor column j ← the robot sensor of the same name.
+    let sensor_of: Vec<usize> = trained
+        .dofs
+        .sensors
+        .iter()
+        .map(|n| {
+            robot
+                .sensors()
+                .iter()
+                .position(|s| s.name == *n)
+                .with_context(|| format!("dataset sensor `{n}` is not on the robot"))
+        })
+        .collect::<Result<_>>()?;
+    let pose_dofs = trained.dofs.pose.len();
+    let mut filter = trained.model.filter_with_seed(args.filter_seed);
+    let mut row = vec![f64::NAN; trained.model.raw_layout().len()];
+    let per_s = 1.0 / sim::conventions::SAMPLE_DT;
+    let every = per_s.round() as usize;
+    for (i, f) in rec.frames.iter().enumerate() {
+        if f.keypoints.len() * 2 != pose_dofs || f.sensors_raw.len() != robot.sensors().len() {
+            bail!(
+                "{}: frame {i} has the wrong keypoint or sensor count",
+                args.episode.display()
+            );
+        }
+        let t = f64::from(f.t_s);
+        for (k, kp) in f.keypoints.iter().enumerate() {
+            let seen = kp[2] > 0.0;
+            row[2 * k] = if seen { f64::from(kp[0]) } else { f64::NAN };
+            row[2 * k + 1] = if seen { f64::from(kp[1]) } else { f64::NAN };
+        }
+        let flat = args.flat_sensors_after.is_some_and(|a| t > a);
+        for (j, &s) in sensor_of.iter().enumerate() {
+            row[pose_dofs + j] = if flat {
+                1.0
+            } else {
+                f64::from(f.sensors_raw[s])
+            };
+        }
+        // A failed update keeps the predicted ensemble, as the online loop does.
+        let _ = filter.update(&row);
+        if i % every == 0 {
+            let ph = filter.phase();
+            let y = filter.predict(0.0);
+            println!(
+                "{t:5.2} s  phase {:.3} (sd {:.3}, velocity {:+.3} /s)  neck row observed {:>4.0} px, predicted {:>4.0} px",
+                ph.phase,
+                ph.phase_std,
+                ph.velocity * per_s,
+                row[1],
+                y[neck]
+            );
+        }
+    }
+    Ok(())
+}
