@@ -8,7 +8,7 @@
 //! ```text
 //! hugbench online --data D --out O --trial N --record
 //! cargo run --release -p benchmarks --example replay_filter -- D O/episodes/<trial>.jsonl \
-//!     [--filter-seed S] [--flat-sensors-after T] [--deterministic]
+//!     [--filter-seed S] [--flat-sensors-after T] [--deterministic] [--no-relocalise] [--monotone]
 //! ```
 //! The filter is open-loop: the robot's recorded motion does not follow its estimate.
 
@@ -35,12 +35,22 @@ struct Args {
     /// Use the deterministic ensemble update instead of perturbed observations.
     #[arg(long)]
     deterministic: bool,
+    /// Turn off the forward phase search the online filter runs.
+    #[arg(long)]
+    no_relocalise: bool,
+    /// Keep every member's phase velocity ≥ 0 (`monotone_phase`).
+    #[arg(long)]
+    monotone: bool,
 }
 
 fn main() -> Result<()> {
     let args = Args::parse();
     let data = load_dataset(&args.data)?;
     let mut cfg = OnlineConfig::default();
+    cfg.bip.monotone_phase |= args.monotone;
+    if args.no_relocalise {
+        cfg.bip.relocalise.enabled = false;
+    }
     if args.deterministic {
         cfg.bip.update = bip::EnsembleUpdate::Deterministic;
     }
@@ -69,6 +79,7 @@ fn main() -> Result<()> {
     let mut row = vec![f64::NAN; trained.model.raw_layout().len()];
     let per_s = 1.0 / sim::conventions::SAMPLE_DT;
     let every = per_s.round() as usize;
+    let mut update_time = std::time::Duration::ZERO;
     for (i, f) in rec.frames.iter().enumerate() {
         if f.keypoints.len() * 2 != pose_dofs || f.sensors_raw.len() != robot.sensors().len() {
             bail!(
@@ -91,7 +102,9 @@ fn main() -> Result<()> {
             };
         }
         // A failed update keeps the predicted ensemble, as the online loop does.
+        let start = std::time::Instant::now();
         let _ = filter.update(&row);
+        update_time += start.elapsed();
         if i % every == 0 {
             let ph = filter.phase();
             let y = filter.predict(0.0);
@@ -105,5 +118,10 @@ fn main() -> Result<()> {
             );
         }
     }
+    println!(
+        "{} updates, {:.0} µs each on average",
+        rec.frames.len(),
+        update_time.as_secs_f64() * 1e6 / rec.frames.len().max(1) as f64
+    );
     Ok(())
 }

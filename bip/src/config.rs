@@ -33,6 +33,40 @@ pub enum EnsembleUpdate {
     Deterministic,
 }
 
+/// A global phase search guarding the ensemble's local update: the ensemble update moves
+/// the phase only along the members' correlation of phase and observation, which vanishes
+/// where the observations hardly change with phase (a hold), so a partner who moves on is
+/// absorbed into the weights instead. Each sample, the ensemble-mean weights are evaluated
+/// on a grid of phases ahead of the estimate; when one explains the observation better by
+/// `margin_nats` (Gaussian log-likelihood with R) for `samples` consecutive samples, every
+/// member's phase moves by the same jump. Forwards only: the interaction never runs back.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RelocaliseConfig {
+    /// Run the search (off: intprim's filter).
+    pub enabled: bool,
+    /// Candidate phases, evenly spaced over [0, 1].
+    pub grid: usize,
+    /// Log-likelihood margin (nats) a candidate must win by.
+    pub margin_nats: f64,
+    /// Consecutive samples the margin must hold before the members move.
+    pub samples: usize,
+    /// Smallest jump considered (phase).
+    pub min_jump: f64,
+}
+
+impl Default for RelocaliseConfig {
+    fn default() -> Self {
+        RelocaliseConfig {
+            enabled: false,
+            grid: 101,
+            margin_nats: 3.0,
+            samples: 15,
+            min_jump: 0.1,
+        }
+    }
+}
+
 /// MIFS parameters (used when `features = "mifs"`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -144,6 +178,8 @@ pub struct BipConfig {
     pub monotone_phase: bool,
     /// Ensemble update form (perturbed observations or deterministic).
     pub update: EnsembleUpdate,
+    /// Global phase search after each update (off by default).
+    pub relocalise: RelocaliseConfig,
     /// Added to each DoF's training reconstruction MSE to give R (DoF units²).
     pub r_floor: f64,
     /// Per-kind floors overriding `r_floor` for the DoFs of that kind.
@@ -169,6 +205,7 @@ impl Default for BipConfig {
             process_noise: 1e-8,
             monotone_phase: false,
             update: EnsembleUpdate::Perturbed,
+            relocalise: RelocaliseConfig::default(),
             r_floor: 1e-4,
             kind_r_floors: Vec::new(),
             ensemble_size: None,
@@ -232,6 +269,22 @@ impl BipConfig {
             }
         }
         non_negative("process_noise", self.process_noise)?;
+        {
+            let r = &self.relocalise;
+            if r.grid < 2 {
+                return Err(config_err("relocalise.grid", "must be at least 2"));
+            }
+            non_negative("relocalise.margin_nats", r.margin_nats)?;
+            if r.samples == 0 {
+                return Err(config_err("relocalise.samples", "must be at least 1"));
+            }
+            if !(r.min_jump.is_finite() && r.min_jump > 0.0 && r.min_jump < 1.0) {
+                return Err(config_err(
+                    "relocalise.min_jump",
+                    format!("must be in (0, 1), got {}", r.min_jump),
+                ));
+            }
+        }
         positive("r_floor", self.r_floor)?;
         for (i, kf) in self.kind_r_floors.iter().enumerate() {
             positive(&format!("kind_r_floors[{i}].floor"), kf.floor)?;

@@ -6,7 +6,7 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 use crate::basis::GaussianBasis;
-use crate::config::EnsembleUpdate;
+use crate::config::{EnsembleUpdate, RelocaliseConfig};
 use crate::enkf::{Workspace, ensemble_update_in, row_mean};
 use crate::error::{Result, data_err};
 use crate::group::FeatureMap;
@@ -40,6 +40,9 @@ pub struct Filter {
     process_noise: f64,
     monotone_phase: bool,
     update: EnsembleUpdate,
+    relocalise: RelocaliseConfig,
+    /// Consecutive samples a phase ahead has won by the relocalisation margin.
+    ahead_streak: usize,
     rng: ChaCha8Rng,
     steps: usize,
     obs: Vec<f64>,
@@ -60,6 +63,7 @@ impl Filter {
         process_noise: f64,
         monotone_phase: bool,
         update: EnsembleUpdate,
+        relocalise: RelocaliseConfig,
         rng: ChaCha8Rng,
     ) -> Self {
         let observed = layout.indices_with_role(Role::Observed);
@@ -77,6 +81,8 @@ impl Filter {
             process_noise,
             monotone_phase,
             update,
+            relocalise,
+            ahead_streak: 0,
             rng,
             steps: 0,
             obs,
@@ -143,8 +149,64 @@ impl Filter {
         }
         // The sample counts (and the mean follows the prediction) even if the update failed.
         self.mean = row_mean(&self.x);
+        if result.is_ok() && !valid.is_empty() {
+            self.relocalise_phase(&valid);
+        }
         self.steps += 1;
         result
+    }
+
+    /// Gaussian log-likelihood (up to a constant) of this sample's `valid` observations
+    /// under the ensemble-mean weights at `phase`.
+    fn mean_log_likelihood(&self, valid: &[usize], phase: f64) -> f64 {
+        let psi: Vec<Vec<f64>> = self.bases.iter().map(|b| b.eval(phase)).collect();
+        let sq: f64 = valid
+            .iter()
+            .map(|&d| {
+                let p = &psi[self.dof_basis[d]];
+                let o = 2 + self.offsets[d];
+                let h: f64 = p
+                    .iter()
+                    .zip(&self.mean.as_slice()[o..])
+                    .map(|(a, w)| a * w)
+                    .sum();
+                (self.obs[d] - h).powi(2) / self.r_diag[d]
+            })
+            .sum();
+        -0.5 * sq
+    }
+
+    /// The global phase search of [`RelocaliseConfig`].
+    fn relocalise_phase(&mut self, valid: &[usize]) {
+        if !self.relocalise.enabled {
+            return;
+        }
+        let cfg = self.relocalise.clone();
+        let now = self.mean[0];
+        let here = self.mean_log_likelihood(valid, now);
+        let mut best = (f64::NEG_INFINITY, now);
+        for g in 0..cfg.grid {
+            let phase = g as f64 / (cfg.grid - 1) as f64;
+            if phase >= now + cfg.min_jump {
+                let v = self.mean_log_likelihood(valid, phase);
+                if v > best.0 {
+                    best = (v, phase);
+                }
+            }
+        }
+        if best.0 - here > cfg.margin_nats {
+            self.ahead_streak += 1;
+        } else {
+            self.ahead_streak = 0;
+        }
+        if self.ahead_streak >= cfg.samples {
+            let jump = best.1 - now;
+            for j in 0..self.x.ncols() {
+                self.x[(0, j)] = (self.x[(0, j)] + jump).clamp(0.0, 1.0);
+            }
+            self.mean = row_mean(&self.x);
+            self.ahead_streak = 0;
+        }
     }
 
     fn advance(&mut self) {

@@ -72,7 +72,8 @@ pub mod ols;
 
 pub use basis::GaussianBasis;
 pub use config::{
-    BipConfig, EnsembleUpdate, Features, KindBasis, KindFloor, MifsConfig, OlsConfig, Variant,
+    BipConfig, EnsembleUpdate, Features, KindBasis, KindFloor, MifsConfig, OlsConfig,
+    RelocaliseConfig, Variant,
 };
 pub use dataset::{Dataset, fill_gaps};
 pub use error::{Error, Result};

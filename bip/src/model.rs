@@ -459,6 +459,7 @@ impl Model {
             self.config.process_noise,
             self.config.monotone_phase,
             self.config.update,
+            self.config.relocalise.clone(),
             stream(seed, STREAM_FILTER),
         )
     }

@@ -1,7 +1,7 @@
 //! Synthetic two-agent interaction: the partner (observed) moves a·sin(2πφ), the robot
 //! (controlled) answers a·sin(2πφ + 1); demos differ in length (speed) and amplitude a.
 
-use bip::{BipConfig, Dataset, DofKind, DofLayout, EnsembleUpdate};
+use bip::{BipConfig, Dataset, DofKind, DofLayout, EnsembleUpdate, RelocaliseConfig};
 use nalgebra::DMatrix;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -26,6 +26,15 @@ fn layout() -> DofLayout {
 }
 
 fn training(seed: u64) -> Dataset {
+    training_of(seed, partner, robot)
+}
+
+/// Demos of `observed(φ, a)` (partner) and `controlled(φ, a)` (robot).
+fn training_of(
+    seed: u64,
+    observed: fn(f64, f64) -> f64,
+    controlled: fn(f64, f64) -> f64,
+) -> Dataset {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let noise = Normal::new(0.0, NOISE).unwrap();
     let demos = (0..24)
@@ -35,8 +44,8 @@ fn training(seed: u64) -> Dataset {
             let mut d = DMatrix::zeros(t, 2);
             for i in 0..t {
                 let p = i as f64 / (t - 1) as f64;
-                d[(i, 0)] = partner(p, a) + noise.sample(&mut rng);
-                d[(i, 1)] = robot(p, a) + noise.sample(&mut rng);
+                d[(i, 0)] = observed(p, a) + noise.sample(&mut rng);
+                d[(i, 1)] = controlled(p, a) + noise.sample(&mut rng);
             }
             d
         })
@@ -239,4 +248,104 @@ fn deterministic_update_makes_the_filter_independent_of_its_seed() {
         (phase_det - 0.8).abs() < 0.1,
         "deterministic phase {phase_det}"
     );
+}
+
+/// A hug-like partner: reaches in over φ ∈ [0, 0.3], holds still until 0.7, withdraws.
+fn holding_partner(phase: f64) -> f64 {
+    (phase / 0.3).min(1.0).min((1.0 - phase) / 0.3)
+}
+
+/// Observed DoFs of the hold scenario (keypoint-like: several coordinates, one motion).
+const HOLD_DOFS: usize = 6;
+
+/// The hold scenario's sample at `phase`, amplitude `a`: HOLD_DOFS observed coordinates
+/// (`noise` added to each) and the robot's answer (NaN when not given).
+fn hold_sample(phase: f64, a: f64, robot_dof: f64, noise: &mut dyn FnMut() -> f64) -> Vec<f64> {
+    let mut v: Vec<f64> = (0..HOLD_DOFS)
+        .map(|k| a * (1.0 + 0.2 * k as f64) * holding_partner(phase) + noise())
+        .collect();
+    v.push(robot_dof);
+    v
+}
+
+fn hold_training(seed: u64) -> Dataset {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let normal = Normal::new(0.0, NOISE).unwrap();
+    let mut names: Vec<String> = (0..HOLD_DOFS).map(|k| format!("partner{k}")).collect();
+    names.push("robot".into());
+    let mut kinds = vec![DofKind::Pose; HOLD_DOFS];
+    kinds.push(DofKind::Joint);
+    let layout = DofLayout::new(names, kinds).unwrap();
+    let demos = (0..24)
+        .map(|_| {
+            let t: usize = rng.random_range(60..=140);
+            let a: f64 = rng.random_range(0.8..1.2);
+            let mut d = DMatrix::zeros(t, HOLD_DOFS + 1);
+            for i in 0..t {
+                let p = i as f64 / (t - 1) as f64;
+                let r = robot(p, a) + normal.sample(&mut rng);
+                let row = hold_sample(p, a, r, &mut || normal.sample(&mut rng));
+                d.row_mut(i).copy_from_slice(&row);
+            }
+            d
+        })
+        .collect();
+    Dataset::new(layout, demos).unwrap()
+}
+
+/// The partner holds at φ = 0.5 for 150 samples, then is seen withdrawing (its pose at
+/// φ = 0.85). The hold collapses the members' phase spread, so the ensemble update finds
+/// no phase–observation correlation and does not carry the phase on; the global phase
+/// search does, forwards only (the same pose at φ = 0.15, on the way in, is never chosen).
+/// On an undisturbed interaction the search never moves the members. The observations
+/// are weakly informative (R floor 0.3 on unit amplitudes), as the hug model's keypoints.
+/// The update is the deterministic one, so the plain filter's stall does not hinge on its
+/// draws (measured over R floors 0.1–0.7: plain 0.46–0.63, with the search 0.86–0.87; the
+/// perturbed update's plain filter, by its draws, stalls, runs back to 0.14 or gets there).
+#[test]
+fn relocalisation_carries_the_phase_past_a_hold() {
+    let data = hold_training(3);
+    let run = |enabled: bool, jump: bool| {
+        let cfg = BipConfig {
+            process_noise: 1e-6,
+            update: EnsembleUpdate::Deterministic,
+            r_floor: 0.3,
+            relocalise: RelocaliseConfig {
+                enabled,
+                ..RelocaliseConfig::default()
+            },
+            ..BipConfig::default()
+        };
+        let mut f = cfg.fit(&data).unwrap().filter();
+        let phases = (0..=50)
+            .map(|i| i as f64 / 99.0)
+            .chain(std::iter::repeat_n(50.0 / 99.0, 150))
+            .chain(std::iter::repeat_n(
+                if jump { 0.85 } else { 50.0 / 99.0 },
+                60,
+            ));
+        let mut trace = Vec::new();
+        for p in phases {
+            f.update(&hold_sample(p, 1.0, f64::NAN, &mut || 0.0))
+                .unwrap();
+            trace.push(f.phase().phase);
+        }
+        trace
+    };
+    let plain = run(false, true);
+    let searched = run(true, true);
+    let (end_plain, end_searched) = (plain[plain.len() - 1], searched[searched.len() - 1]);
+    eprintln!(
+        "after the jump to 0.85: plain filter {end_plain:.3}, with the search {end_searched:.3}"
+    );
+    assert!(
+        (end_searched - 0.85).abs() < 0.08,
+        "with the search: {end_searched}"
+    );
+    assert!(
+        (end_plain - 0.85).abs() > 0.15,
+        "the plain filter got there too: {end_plain}"
+    );
+    // Undisturbed, the search changes nothing.
+    assert_eq!(run(false, false), run(true, false));
 }

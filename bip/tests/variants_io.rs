@@ -2,7 +2,9 @@
 
 mod common;
 
-use bip::{BipConfig, Dataset, DofKind, DofLayout, Error, Model, Variant, group_max};
+use bip::{
+    BipConfig, Dataset, DofKind, DofLayout, Error, Model, RelocaliseConfig, Variant, group_max,
+};
 use common::*;
 use nalgebra::DMatrix;
 
@@ -211,6 +213,51 @@ fn config_validation_names_fields() {
         ..Default::default()
     });
     assert_eq!(field(o), "ols.tolerance");
+    for (r, name) in [
+        (
+            bip::RelocaliseConfig {
+                grid: 1,
+                ..Default::default()
+            },
+            "relocalise.grid",
+        ),
+        (
+            bip::RelocaliseConfig {
+                margin_nats: f64::NAN,
+                ..Default::default()
+            },
+            "relocalise.margin_nats",
+        ),
+        (
+            bip::RelocaliseConfig {
+                samples: 0,
+                ..Default::default()
+            },
+            "relocalise.samples",
+        ),
+        (
+            bip::RelocaliseConfig {
+                min_jump: 1.0,
+                ..Default::default()
+            },
+            "relocalise.min_jump",
+        ),
+    ] {
+        let c = BipConfig {
+            relocalise: r,
+            ..d.clone()
+        };
+        assert_eq!(field(c), name);
+    }
+    // The update form and the search come from TOML/JSON by name (missing keys take the
+    // defaults); old model files without them load as perturbed, no search.
+    let c: BipConfig =
+        serde_json::from_str(r#"{"update": "deterministic", "relocalise": {"enabled": true}}"#)
+            .unwrap();
+    assert_eq!(c.update, bip::EnsembleUpdate::Deterministic);
+    assert!(c.relocalise.enabled);
+    assert_eq!(c.relocalise.samples, RelocaliseConfig::default().samples);
+    assert!(serde_json::from_str::<BipConfig>(r#"{"update": "kalman"}"#).is_err());
     assert!(Variant::Group.config(&d, &[]).is_err());
     // Unknown fields are rejected; missing ones take defaults.
     assert!(serde_json::from_str::<BipConfig>(r#"{"basis_cont": 3}"#).is_err());

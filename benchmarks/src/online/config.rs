@@ -190,6 +190,16 @@ pub const ONLINE_PROCESS_NOISE: f64 = 1e-7;
 /// see RESULTS.md, session 7.)
 pub const ONLINE_POSE_R_FLOOR: f64 = 3e3;
 
+/// The online filter runs bip's forward phase search ([`bip::RelocaliseConfig`], its
+/// defaults: 101 phases, 3 nats over 15 samples, jumps ≥ 0.1). Without it the ensemble
+/// update stalls in the hold once the partner steps back: the phase halts mid-hug and
+/// the partner's step back is absorbed into the pose weights (RESULTS.md, session 9).
+/// The margin was read off one traced trial of the seed-2020 dataset; checked with
+/// `hugbench [--config C] sweep --job online --param data_seed=...`: seeds 2020–2022
+/// 93 → 96/198, fresh seeds 2023–2025 63 → 68/198, no dataset worse, release failures
+/// 75 → 57 over the six.
+pub const ONLINE_RELOCALISE: bool = true;
+
 /// Everything `online` needs besides the dataset, the partners and the master seed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -202,8 +212,8 @@ pub struct OnlineConfig {
     /// Base BIP configuration; the variant sets features / groups / OLS on top.
     /// Default: the offline protocol's (`crate::offline::hug_bip_config`, measurement-
     /// noise floor `HUG_R_FLOOR`), so that Table I and the online test fit one model,
-    /// whose filter runs online with [`ONLINE_PROCESS_NOISE`] and the keypoint floor
-    /// [`ONLINE_POSE_R_FLOOR`].
+    /// whose filter runs online with [`ONLINE_PROCESS_NOISE`], the keypoint floor
+    /// [`ONLINE_POSE_R_FLOOR`] and the forward phase search ([`ONLINE_RELOCALISE`]).
     pub bip: bip::BipConfig,
     /// Standard long hugs per partner (paper: 6).
     pub long_hugs: usize,
@@ -257,6 +267,10 @@ impl Default for OnlineConfig {
                     kind: bip::DofKind::Pose,
                     floor: ONLINE_POSE_R_FLOOR,
                 }],
+                relocalise: bip::RelocaliseConfig {
+                    enabled: ONLINE_RELOCALISE,
+                    ..bip::RelocaliseConfig::default()
+                },
                 ..crate::offline::hug_bip_config()
             },
             long_hugs: 6,

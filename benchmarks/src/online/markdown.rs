@@ -60,7 +60,7 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
     let _ = writeln!(
         o,
         "Model: {} trained on {} demonstrations of {} (state dimension {}, {} ensemble members, \
-         measurement-noise floor {:e}, keypoints {:e}, filter process noise {:e}), phase look-ahead {:.2}, master seed {}. \
+         measurement-noise floor {:e}, keypoints {:e}, filter process noise {:e}, {} update{}), phase look-ahead {:.2}, master seed {}. \
          No teleoperator: the model's 12 reference joints and 8 reference channel forces go through the \
          retargeting controller at 30 Hz.\n",
         r.model.variant,
@@ -71,6 +71,21 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
         r.config.bip.r_floor,
         r.config.bip.r_floor_of(bip::DofKind::Pose),
         r.config.bip.process_noise,
+        match r.config.bip.update {
+            bip::EnsembleUpdate::Perturbed => "perturbed-observation",
+            bip::EnsembleUpdate::Deterministic => "deterministic",
+        },
+        {
+            let c = &r.config.bip.relocalise;
+            if c.enabled {
+                format!(
+                    ", forward phase search: {} phases, margin {} nats over {} samples, jumps ≥ {}",
+                    c.grid, c.margin_nats, c.samples, c.min_jump
+                )
+            } else {
+                String::new()
+            }
+        },
         r.lookahead,
         r.seed
     );
