@@ -37,9 +37,11 @@ pub enum EnsembleUpdate {
 /// the phase only along the members' correlation of phase and observation, which vanishes
 /// where the observations hardly change with phase (a hold), so a partner who moves on is
 /// absorbed into the weights instead. Each sample, the ensemble-mean weights are evaluated
-/// on a grid of phases ahead of the estimate; when one explains the observation better by
-/// `margin_nats` (Gaussian log-likelihood with R) for `samples` consecutive samples, every
-/// member's phase moves by the same jump. Forwards only: the interaction never runs back.
+/// on the grid phases at least `min_jump` ahead of the estimate; when the best of them
+/// explains the observation better than the estimate by `margin_nats` (Gaussian
+/// log-likelihood with R) on `samples` consecutive samples, every member's phase moves by
+/// the jump to that sample's best. Forwards only: the start and end of an interaction can
+/// look alike, and the interaction never runs back.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RelocaliseConfig {
