@@ -330,6 +330,44 @@ fn selected_and_repeated_trials_are_the_same_trials_as_in_the_full_run() {
     );
 }
 
+/// A model trained (or saved) without the phase search filters without it, whatever the
+/// online configuration says, and online.json and online.md report the model's settings.
+#[test]
+fn the_report_names_the_filter_settings_of_the_model_that_ran() {
+    let f = fixture();
+    assert!(f.cfg.bip.relocalise.enabled, "the online default searches");
+    let mut bip_off = f.cfg.bip.clone();
+    bip_off.relocalise.enabled = false;
+    let variant = online::parse_variant(&f.cfg.variant).unwrap();
+    let off = online::train(&f.data, variant, &bip_off, SEED).unwrap();
+    let cfg = OnlineConfig {
+        trials: vec![0],
+        ..f.cfg.clone()
+    };
+    let pool = benchmarks::jobs::pool(Some(1)).unwrap();
+    let run = |trained: &Trained| {
+        online::run_online(
+            &f.data,
+            Some(trained.clone()),
+            f.partners[..1].to_vec(),
+            0,
+            &cfg,
+            SEED,
+            &pool,
+            &Silent,
+        )
+        .unwrap()
+        .result
+    };
+    let (with, without) = (run(&f.trained), run(&off));
+    assert!(with.config.bip.relocalise.enabled);
+    assert!(!without.config.bip.relocalise.enabled);
+    assert_eq!(with.config.bip, *f.trained.model.config());
+    let md = |r| online::online_markdown(r, "");
+    assert!(md(&with).contains("forward phase search"));
+    assert!(!md(&without).contains("forward phase search"));
+}
+
 /// online.json without its `timings` block (the only wall-clock fields).
 fn masked_json(out: &Path) -> String {
     let text = std::fs::read_to_string(out.join(online::ONLINE_JSON)).unwrap();

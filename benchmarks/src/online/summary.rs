@@ -173,6 +173,8 @@ pub struct OnlineResult {
     pub paper: PaperRates,
     pub force_realisation_gap: ForceGap,
     pub population: Option<PopulationResult>,
+    /// The run's settings; `bip` is the model's own configuration (the variant's features,
+    /// groups and OLS on the online base; a loaded model's as it was saved).
     pub config: OnlineConfig,
     /// Wall-clock figures (vary between runs; everything else is a function of the seed).
     pub timings: Timings,
@@ -417,7 +419,12 @@ pub(crate) fn assemble(
         paper: PAPER,
         force_realisation_gap: force_gap(protocol, back),
         population: population_block,
-        config: cfg.clone(),
+        // The filter runs with the model's own settings: a loaded model keeps those it was
+        // saved with, whatever the online configuration says.
+        config: OnlineConfig {
+            bip: trained.model.config().clone(),
+            ..cfg.clone()
+        },
         timings,
     })
 }
