@@ -42,7 +42,7 @@ pub enum EnsembleUpdate {
 /// log-likelihood with R) on `samples` consecutive samples, every member's phase moves by
 /// the jump to that sample's best. Forwards only: the start and end of an interaction can
 /// look alike, and the interaction never runs back.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RelocaliseConfig {
     /// Run the search (off: intprim's filter).

@@ -156,39 +156,43 @@ impl Filter {
         result
     }
 
+    /// The ensemble-mean prediction of DoF `d`, given every basis evaluated at one phase.
+    fn mean_dof(&self, psi: &[Vec<f64>], d: usize) -> f64 {
+        let w = &self.mean.as_slice()[2 + self.offsets[d]..];
+        psi[self.dof_basis[d]]
+            .iter()
+            .zip(w)
+            .map(|(a, b)| a * b)
+            .sum()
+    }
+
     /// Gaussian log-likelihood (up to a constant) of this sample's `valid` observations
-    /// under the ensemble-mean weights at `phase`.
-    fn mean_log_likelihood(&self, valid: &[usize], phase: f64) -> f64 {
-        let psi: Vec<Vec<f64>> = self.bases.iter().map(|b| b.eval(phase)).collect();
+    /// under the ensemble-mean weights at `phase`; `psi` is scratch space for the bases.
+    fn mean_log_likelihood(&self, valid: &[usize], phase: f64, psi: &mut [Vec<f64>]) -> f64 {
+        for (b, basis) in self.bases.iter().enumerate() {
+            basis.eval_into(phase, &mut psi[b]);
+        }
         let sq: f64 = valid
             .iter()
-            .map(|&d| {
-                let p = &psi[self.dof_basis[d]];
-                let o = 2 + self.offsets[d];
-                let h: f64 = p
-                    .iter()
-                    .zip(&self.mean.as_slice()[o..])
-                    .map(|(a, w)| a * w)
-                    .sum();
-                (self.obs[d] - h).powi(2) / self.r_diag[d]
-            })
+            .map(|&d| (self.obs[d] - self.mean_dof(psi, d)).powi(2) / self.r_diag[d])
             .sum();
         -0.5 * sq
     }
 
     /// The global phase search of [`RelocaliseConfig`].
     fn relocalise_phase(&mut self, valid: &[usize]) {
-        if !self.relocalise.enabled {
+        let cfg = self.relocalise;
+        if !cfg.enabled {
             return;
         }
-        let cfg = self.relocalise.clone();
+        let mut psi: Vec<Vec<f64>> = self.bases.iter().map(|b| vec![0.0; b.len()]).collect();
         let now = self.mean[0];
-        let here = self.mean_log_likelihood(valid, now);
+        let here = self.mean_log_likelihood(valid, now, &mut psi);
         let mut best = (f64::NEG_INFINITY, now);
         for g in 0..cfg.grid {
             let phase = g as f64 / (cfg.grid - 1) as f64;
             if phase >= now + cfg.min_jump {
-                let v = self.mean_log_likelihood(valid, phase);
+                let v = self.mean_log_likelihood(valid, phase, &mut psi);
                 if v > best.0 {
                     best = (v, phase);
                 }
@@ -250,13 +254,7 @@ impl Filter {
         let mut out = DVector::zeros(self.layout.len());
         let psi: Vec<Vec<f64>> = self.bases.iter().map(|b| b.eval(phase)).collect();
         for d in 0..self.layout.len() {
-            let p = &psi[self.dof_basis[d]];
-            let o = 2 + self.offsets[d];
-            out[d] = p
-                .iter()
-                .enumerate()
-                .map(|(b, v)| v * self.mean[o + b])
-                .sum();
+            out[d] = self.mean_dof(&psi, d);
         }
         out
     }

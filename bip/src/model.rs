@@ -459,7 +459,7 @@ impl Model {
             self.config.process_noise,
             self.config.monotone_phase,
             self.config.update,
-            self.config.relocalise.clone(),
+            self.config.relocalise,
             stream(seed, STREAM_FILTER),
         )
     }
