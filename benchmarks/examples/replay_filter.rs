@@ -1,14 +1,16 @@
 //! Replays a recorded online trial's observations (the partner's keypoints and the 61
 //! sensor readings) through a fresh filter of the Group + OLS model trained on a dataset,
 //! printing once per second the phase estimate, its spread, the phase velocity and the
-//! neck keypoint's observed vs predicted image row. Optionally every sensor reads 1 raw
+//! neck keypoint's observed vs predicted image row and the left-hand force the model asks
+//! at the online look-ahead. Optionally every sensor reads 1 raw
 //! from a time on, which tells whether the robot's own readings or the partner's pose
 //! hold the phase (RESULTS.md, session 9).
 //!
 //! ```text
 //! hugbench online --data D --out O --trial N --record
 //! cargo run --release -p benchmarks --example replay_filter -- D O/episodes/<trial>.jsonl \
-//!     [--filter-seed S] [--flat-sensors-after T] [--deterministic] [--no-relocalise] [--monotone]
+//!     [--filter-seed S] [--flat-sensors-after T] [--no-sensors] [--deterministic] \
+//!     [--no-relocalise] [--monotone]
 //! ```
 //! The filter is open-loop: the robot's recorded motion does not follow its estimate.
 
@@ -41,6 +43,9 @@ struct Args {
     /// Keep every member's phase velocity ≥ 0 (`monotone_phase`).
     #[arg(long)]
     monotone: bool,
+    /// Leave the sensors unobserved (NaN) throughout: the filter sees the pose alone.
+    #[arg(long)]
+    no_sensors: bool,
 }
 
 fn main() -> Result<()> {
@@ -75,6 +80,9 @@ fn main() -> Result<()> {
         })
         .collect::<Result<_>>()?;
     let pose_dofs = trained.dofs.pose.len();
+    let hand = layout
+        .index_of("operator.left_hand")
+        .context("the model has no operator.left_hand DoF")?;
     let mut filter = trained.model.filter_with_seed(args.filter_seed);
     let mut row = vec![f64::NAN; trained.model.raw_layout().len()];
     let per_s = 1.0 / sim::conventions::SAMPLE_DT;
@@ -95,7 +103,9 @@ fn main() -> Result<()> {
         }
         let flat = args.flat_sensors_after.is_some_and(|a| t > a);
         for (j, &s) in sensor_of.iter().enumerate() {
-            row[pose_dofs + j] = if flat {
+            row[pose_dofs + j] = if args.no_sensors {
+                f64::NAN
+            } else if flat {
                 1.0
             } else {
                 f64::from(f.sensors_raw[s])
@@ -108,13 +118,15 @@ fn main() -> Result<()> {
         if i % every == 0 {
             let ph = filter.phase();
             let y = filter.predict(0.0);
+            let ahead = filter.predict(cfg.lookahead);
             println!(
-                "{t:5.2} s  phase {:.3} (sd {:.3}, velocity {:+.3} /s)  neck row observed {:>4.0} px, predicted {:>4.0} px",
+                "{t:5.2} s  phase {:.3} (sd {:.3}, velocity {:+.3} /s)  neck row observed {:>4.0} px, predicted {:>4.0} px  left-hand force asked {:>5.1} raw",
                 ph.phase,
                 ph.phase_std,
                 ph.velocity * per_s,
                 row[1],
-                y[neck]
+                y[neck],
+                ahead[hand]
             );
         }
     }
