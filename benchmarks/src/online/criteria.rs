@@ -322,6 +322,9 @@ pub struct Verdict {
     pub release_delay_s: Option<f64>,
     /// Partner arm raise → robot arms raised (s).
     pub raise_delay_s: Option<f64>,
+    /// Partner's squeeze start → the robot's first both-arm contact (s; negative: the
+    /// robot touched first), for the standard hugs.
+    pub contact_lag_s: Option<f64>,
     /// Largest reference force the model asked (raw).
     pub max_reference_raw: f64,
     /// What the robot did, in words (for the failure-mode summary).
@@ -375,6 +378,7 @@ pub fn judge(
     let end = sig.t_s.last().copied().unwrap_or(0.0);
     let mut release_delay = None;
     let mut raise_delay = None;
+    let mut contact_lag = None;
     let no_demand = |c: &mut BTreeMap<String, Criterion>| {
         c.insert(
             "no_force_demand".into(),
@@ -482,10 +486,11 @@ pub fn judge(
         | Behaviour::StandardHugLong
         | Behaviour::DelayBeforeHugging
         | Behaviour::DelayAfterRaisingArms => {
-            let (crits, rel, rai, text) = standard(cfg, truth, sig, raised_at);
+            let (crits, rel, rai, lag, text) = standard(cfg, truth, sig, raised_at);
             c.extend(crits);
             release_delay = rel;
             raise_delay = rai;
+            contact_lag = lag;
             let mut text = text;
             if behaviour == Behaviour::DelayBeforeHugging {
                 let walk = truth.walk_start_s.unwrap_or(end);
@@ -536,13 +541,16 @@ pub fn judge(
         max_robot_force_raw: max_robot_force,
         release_delay_s: release_delay,
         raise_delay_s: raise_delay,
+        contact_lag_s: contact_lag,
         max_reference_raw: max_ref,
         outcome,
     }
 }
 
+/// Criteria, release delay, raise delay, contact lag, outcome text.
 type Standard = (
     BTreeMap<String, Criterion>,
+    Option<f64>,
     Option<f64>,
     Option<f64>,
     String,
@@ -649,6 +657,7 @@ fn standard(
         release_delay = released_at.map(|i| sig.t_s[i] - cue);
     }
     let first_both = first_both.map(|i| sig.t_s[i]);
+    let contact_lag = first_both.zip(truth.squeeze_start_s).map(|(r, p)| r - p);
     c.insert(
         "release".into(),
         crit(
@@ -698,7 +707,7 @@ fn standard(
         fmt_opt(medians[1]),
         release_delay.map_or("never".into(), |d| format!("{d:.2} s after the cue")),
     );
-    (c, release_delay, raise_delay, text)
+    (c, release_delay, raise_delay, contact_lag, text)
 }
 
 fn fmt_opt(v: Option<f64>) -> String {
@@ -801,6 +810,35 @@ mod tests {
         let v = judge(&cfg, Behaviour::DoingNothing, &truth, 0.0, &sig, false);
         assert!(!v.criteria["safety"].pass);
         assert_eq!(v.max_robot_force_raw, cfg.safety_cap_raw + 1.0);
+    }
+
+    /// `contact_lag_s`: the robot's first both-arm contact against the partner's squeeze
+    /// start, late or early; none without contact; none for the other behaviours.
+    #[test]
+    fn contact_lag_is_first_both_arm_contact_after_the_squeeze_start() {
+        let cfg = CriteriaConfig::default();
+        let truth = GroundTruth {
+            arm_raise_start_s: Some(frame_time(5)),
+            squeeze_start_s: Some(frame_time(30)),
+            release_start_s: Some(frame_time(70)),
+            ..GroundTruth::default()
+        };
+        let judge_contact = |contact: std::ops::Range<usize>, b: Behaviour| {
+            let sig = signals(120, contact, |_| 0.35);
+            judge(&cfg, b, &truth, 0.0, &sig, false).contact_lag_s
+        };
+        let late = judge_contact(40..90, Behaviour::StandardHugShort).unwrap();
+        assert!(
+            (late - 10.0 * sim::conventions::SAMPLE_DT).abs() < 1e-9,
+            "{late}"
+        );
+        let early = judge_contact(24..90, Behaviour::StandardHugLong).unwrap();
+        assert!(
+            (early + 6.0 * sim::conventions::SAMPLE_DT).abs() < 1e-9,
+            "{early}"
+        );
+        assert_eq!(judge_contact(0..0, Behaviour::StandardHugShort), None);
+        assert_eq!(judge_contact(40..90, Behaviour::DoingNothing), None);
     }
 
     #[test]

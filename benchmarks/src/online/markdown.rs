@@ -303,6 +303,29 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
             long.len()
         );
     }
+    let lags = |b: &str| -> Vec<f64> {
+        protocol
+            .iter()
+            .filter(|t| t.behaviour == b)
+            .filter_map(|t| t.contact_lag_s)
+            .collect()
+    };
+    let (short_lags, long_lags) = (lags("standard_hug_short"), lags("standard_hug_long"));
+    if !short_lags.is_empty() || !long_lags.is_empty() {
+        let fmt = |v: &[f64]| {
+            med(v.to_vec()).map_or("none".to_string(), |m| {
+                format!("{m:+.2} s over {} trials", v.len())
+            })
+        };
+        let _ = writeln!(
+            o,
+            "\nContact timing (not a criterion; `contact_lag_s`): the robot's first both-arm contact \
+             comes, as a median, {} after the partner's squeeze starts in short hugs and {} in long \
+             hugs (trials with both-arm contact; negative: the robot touched first).",
+            fmt(&short_lags),
+            fmt(&long_lags)
+        );
+    }
     let unsensed: Vec<f64> = hugs
         .iter()
         .filter_map(|t| t.unsensed_arm_contact_share)

@@ -175,6 +175,10 @@ pub struct TrialRecord {
     pub release_delay_s: Option<f64>,
     /// Partner arm raise → robot arms raised (s).
     pub raise_delay_s: Option<f64>,
+    /// Partner's squeeze start → the robot's first both-arm contact (s; negative: the
+    /// robot touched first); standard hugs only. Absent in files written before it existed.
+    #[serde(default)]
+    pub contact_lag_s: Option<f64>,
     /// Simulated duration (s).
     pub duration_s: f64,
     /// Cut at the configured maximum length.
@@ -429,6 +433,7 @@ pub fn run_trial(
         unsensed_arm_contact_by_link: unsensed_by_link(&out.summary, ctx.robot),
         release_delay_s: v.release_delay_s,
         raise_delay_s: v.raise_delay_s,
+        contact_lag_s: v.contact_lag_s,
         duration_s: out.summary.duration_s,
         timed_out: out.summary.timed_out,
         hold_phase_velocity_per_s: match (truth.squeeze_start_s, truth.release_start_s) {
