@@ -156,6 +156,21 @@ fn online_sweep_points_equal_online_runs_on_their_datasets() {
         assert_eq!(r["by_behaviour"][b]["successes"], rate["successes"], "{b}");
     }
     assert_eq!(r["demos"], online["model"]["demos"]);
+    // The contact lag's median over the one long hug is that trial's own; no short hug.
+    let long = online["trials"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|t| t["behaviour"] == "standard_hug_long")
+        .unwrap();
+    assert!(long.as_object().unwrap().contains_key("contact_lag_s"));
+    assert!(r["contact_lag_median_s"].is_object(), "{r}");
+    println!(
+        "online sweep: long-hug contact lag {}",
+        long["contact_lag_s"]
+    );
+    assert_eq!(r["contact_lag_median_s"]["long"], long["contact_lag_s"]);
+    assert!(r["contact_lag_median_s"]["short"].is_null());
 
     let pooled = json(&out.join("pooled.json"));
     let settings = pooled.as_array().unwrap();

@@ -101,8 +101,8 @@ fn rate_json(r: &Rate) -> Json {
 
 /// The deterministic part of an online result for a sweep point (no wall time):
 /// protocol success overall / seen / novel / standard / edge / per behaviour, the
-/// population's, failures per criterion, the protocol's release delay median, force gap
-/// per arm.
+/// population's, failures per criterion, the protocol's release delay median and contact
+/// lag medians (short and long hugs), force gap per arm.
 pub fn point_result(r: &OnlineResult) -> Json {
     let s = &r.success_rate;
     let by_behaviour: serde_json::Map<String, Json> = s
@@ -123,6 +123,15 @@ pub fn point_result(r: &OnlineResult) -> Json {
         .filter_map(|t| t.release_delay_s)
         .collect();
     let median = crate::stats::median(&delays).ok();
+    let lag_median = |behaviour: &str| {
+        let lags: Vec<f64> = r
+            .trials
+            .iter()
+            .filter(|t| t.set == TrialSet::Protocol && t.behaviour == behaviour)
+            .filter_map(|t| t.contact_lag_s)
+            .collect();
+        crate::stats::median(&lags).ok()
+    };
     let gap: Vec<Json> = r
         .force_realisation_gap
         .arms
@@ -145,6 +154,10 @@ pub fn point_result(r: &OnlineResult) -> Json {
         "by_behaviour": by_behaviour,
         "failures": failures,
         "release_delay_median_s": median,
+        "contact_lag_median_s": {
+            "short": lag_median("standard_hug_short"),
+            "long": lag_median("standard_hug_long"),
+        },
         "force_gap": {"left": gap[0], "right": gap[1]},
         "population": r.population.as_ref().map(|p| rate_json(&p.rate)),
     })
