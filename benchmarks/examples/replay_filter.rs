@@ -1,6 +1,6 @@
 //! Replays a recorded online trial's observations (the partner's keypoints and the 61
 //! sensor readings) through a fresh filter of the Group + OLS model trained on a dataset,
-//! printing once per second the phase estimate, its spread, the phase velocity and the
+//! printing every `--every-s` seconds (default 1) the phase estimate, its spread, the phase velocity and the
 //! neck keypoint's observed vs predicted image row and the left-hand force the model asks
 //! at the online look-ahead. Optionally every sensor reads 1 raw
 //! from a time on, which tells whether the robot's own readings or the partner's pose
@@ -10,7 +10,7 @@
 //! hugbench online --data D --out O --trial N --record
 //! cargo run --release -p benchmarks --example replay_filter -- D O/episodes/<trial>.jsonl \
 //!     [--filter-seed S] [--flat-sensors-after T] [--no-sensors] [--deterministic] \
-//!     [--no-relocalise] [--monotone]
+//!     [--no-relocalise] [--monotone] [--every-s S]
 //! ```
 //! The filter is open-loop: the robot's recorded motion does not follow its estimate.
 
@@ -43,6 +43,9 @@ struct Args {
     /// Keep every member's phase velocity ≥ 0 (`monotone_phase`).
     #[arg(long)]
     monotone: bool,
+    /// Print every this many seconds.
+    #[arg(long, default_value_t = 1.0)]
+    every_s: f64,
     /// Leave the sensors unobserved (NaN) throughout: the filter sees the pose alone.
     #[arg(long)]
     no_sensors: bool,
@@ -86,7 +89,10 @@ fn main() -> Result<()> {
     let mut filter = trained.model.filter_with_seed(args.filter_seed);
     let mut row = vec![f64::NAN; trained.model.raw_layout().len()];
     let per_s = 1.0 / sim::conventions::SAMPLE_DT;
-    let every = per_s.round() as usize;
+    if !(args.every_s.is_finite() && args.every_s > 0.0) {
+        bail!("--every-s must be > 0, got {}", args.every_s);
+    }
+    let every = ((args.every_s * per_s).round() as usize).max(1);
     let mut update_time = std::time::Duration::ZERO;
     for (i, f) in rec.frames.iter().enumerate() {
         if f.keypoints.len() * 2 != pose_dofs || f.sensors_raw.len() != robot.sensors().len() {
