@@ -275,11 +275,8 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
             .filter(|t| t.back_at_rest_at_end && t.success)
             .count()
     );
-    let med = |v: Vec<f64>| {
-        let mut v = v;
-        v.sort_by(f64::total_cmp);
-        v.get(v.len() / 2).copied()
-    };
+    // The median (mean of the middle two for an even count); `None` for no values.
+    let med = |v: Vec<f64>| crate::stats::median(&v).ok();
     let long: Vec<_> = protocol
         .iter()
         .filter(|t| t.behaviour == "standard_hug_long")
