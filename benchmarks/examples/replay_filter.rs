@@ -1,10 +1,10 @@
 //! Replays a recorded online trial's observations (the partner's keypoints and the 61
 //! sensor readings) through a fresh filter of the Group + OLS model trained on a dataset,
-//! printing every `--every-s` seconds (default 1) the phase estimate, its spread, the phase velocity and the
-//! neck keypoint's observed vs predicted image row and the left-hand force the model asks
-//! at the online look-ahead. Optionally every sensor reads 1 raw
-//! from a time on, which tells whether the robot's own readings or the partner's pose
-//! hold the phase (RESULTS.md, session 9).
+//! printing every `--every-s` seconds (default 1) the phase estimate, its spread, the
+//! phase velocity, the neck keypoint's observed vs predicted image row and the left-hand
+//! force the model asks at the online look-ahead. Optionally every sensor reads 1 raw from
+//! a time on, or none is observed, which tells whether the robot's own readings or the
+//! partner's pose hold the phase (RESULTS.md, sessions 9 and 10).
 //!
 //! ```text
 //! hugbench online --data D --out O --trial N --record
@@ -53,6 +53,9 @@ struct Args {
 
 fn main() -> Result<()> {
     let args = Args::parse();
+    if !(args.every_s.is_finite() && args.every_s > 0.0) {
+        bail!("--every-s must be > 0, got {}", args.every_s);
+    }
     let data = load_dataset(&args.data)?;
     let mut cfg = OnlineConfig::default();
     cfg.bip.monotone_phase |= args.monotone;
@@ -89,9 +92,6 @@ fn main() -> Result<()> {
     let mut filter = trained.model.filter_with_seed(args.filter_seed);
     let mut row = vec![f64::NAN; trained.model.raw_layout().len()];
     let per_s = 1.0 / sim::conventions::SAMPLE_DT;
-    if !(args.every_s.is_finite() && args.every_s > 0.0) {
-        bail!("--every-s must be > 0, got {}", args.every_s);
-    }
     let every = ((args.every_s * per_s).round() as usize).max(1);
     let mut update_time = std::time::Duration::ZERO;
     for (i, f) in rec.frames.iter().enumerate() {

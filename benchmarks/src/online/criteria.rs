@@ -486,12 +486,12 @@ pub fn judge(
         | Behaviour::StandardHugLong
         | Behaviour::DelayBeforeHugging
         | Behaviour::DelayAfterRaisingArms => {
-            let (crits, rel, rai, lag, text) = standard(cfg, truth, sig, raised_at);
-            c.extend(crits);
-            release_delay = rel;
-            raise_delay = rai;
-            contact_lag = lag;
-            let mut text = text;
+            let st = standard(cfg, truth, sig, raised_at);
+            c.extend(st.criteria);
+            release_delay = st.release_delay_s;
+            raise_delay = st.raise_delay_s;
+            contact_lag = st.contact_lag_s;
+            let mut text = st.outcome;
             if behaviour == Behaviour::DelayBeforeHugging {
                 let walk = truth.walk_start_s.unwrap_or(end);
                 let lift = sig.max_raise(0.0, walk);
@@ -547,14 +547,14 @@ pub fn judge(
     }
 }
 
-/// Criteria, release delay, raise delay, contact lag, outcome text.
-type Standard = (
-    BTreeMap<String, Criterion>,
-    Option<f64>,
-    Option<f64>,
-    Option<f64>,
-    String,
-);
+/// What [`standard`] judges of a standard hug (fields as in [`Verdict`]).
+struct Standard {
+    criteria: BTreeMap<String, Criterion>,
+    release_delay_s: Option<f64>,
+    raise_delay_s: Option<f64>,
+    contact_lag_s: Option<f64>,
+    outcome: String,
+}
 
 fn standard(
     cfg: &CriteriaConfig,
@@ -707,7 +707,13 @@ fn standard(
         fmt_opt(medians[1]),
         release_delay.map_or("never".into(), |d| format!("{d:.2} s after the cue")),
     );
-    (c, release_delay, raise_delay, contact_lag, text)
+    Standard {
+        criteria: c,
+        release_delay_s: release_delay,
+        raise_delay_s: raise_delay,
+        contact_lag_s: contact_lag,
+        outcome: text,
+    }
 }
 
 fn fmt_opt(v: Option<f64>) -> String {

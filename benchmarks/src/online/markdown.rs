@@ -300,17 +300,11 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
             long.len()
         );
     }
-    let lags = |b: &str| -> Vec<f64> {
-        protocol
-            .iter()
-            .filter(|t| t.behaviour == b)
-            .filter_map(|t| t.contact_lag_s)
-            .collect()
-    };
+    let lags = |b: &str| super::run::protocol_contact_lags(&r.trials, b);
     let (short_lags, long_lags) = (lags("standard_hug_short"), lags("standard_hug_long"));
     if !short_lags.is_empty() || !long_lags.is_empty() {
         let fmt = |v: &[f64]| {
-            med(v.to_vec()).map_or("none".to_string(), |m| {
+            crate::stats::median(v).map_or("none".to_string(), |m| {
                 format!("{m:+.2} s over {} trials", v.len())
             })
         };

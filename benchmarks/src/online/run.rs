@@ -314,6 +314,16 @@ fn mean_velocity(ticks: &[Tick], a: f64, b: f64) -> Option<f64> {
     (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
 
+/// `contact_lag_s` of the protocol trials of `behaviour` that had both-arm contact
+/// (trial order), for the medians online.md and the online sweep report.
+pub fn protocol_contact_lags(trials: &[TrialRecord], behaviour: &str) -> Vec<f64> {
+    trials
+        .iter()
+        .filter(|t| t.set == TrialSet::Protocol && t.behaviour == behaviour)
+        .filter_map(|t| t.contact_lag_s)
+        .collect()
+}
+
 /// Runs one trial in closed loop and judges it.
 pub fn run_trial(
     ctx: &TrialContext<'_>,

@@ -124,13 +124,7 @@ pub fn point_result(r: &OnlineResult) -> Json {
         .collect();
     let median = crate::stats::median(&delays).ok();
     let lag_median = |behaviour: &str| {
-        let lags: Vec<f64> = r
-            .trials
-            .iter()
-            .filter(|t| t.set == TrialSet::Protocol && t.behaviour == behaviour)
-            .filter_map(|t| t.contact_lag_s)
-            .collect();
-        crate::stats::median(&lags).ok()
+        crate::stats::median(&super::run::protocol_contact_lags(&r.trials, behaviour)).ok()
     };
     let gap: Vec<Json> = r
         .force_realisation_gap
