@@ -26,6 +26,22 @@ pub struct Trained {
     pub participants: Vec<String>,
 }
 
+impl Trained {
+    /// `model` as trained on the kept demos of `data`.
+    fn new(model: Model, variant: Variant, data: &Dataset) -> Trained {
+        let mut participants: Vec<String> = data.kept().map(|d| d.participant.clone()).collect();
+        participants.sort();
+        participants.dedup();
+        Trained {
+            model,
+            variant,
+            dofs: data.manifest.dofs.clone(),
+            demos: data.kept().count(),
+            participants,
+        }
+    }
+}
+
 /// Fits `variant` (on top of `base`, seeded with `seed`) on every kept demo of `data`.
 pub fn train(
     data: &Dataset,
@@ -64,16 +80,7 @@ pub fn train(
     let model = cfg
         .fit(&bip_data)
         .map_err(|e| Error::arg("online training", format!("{}: {e}", variant.label())))?;
-    let mut participants: Vec<String> = kept.iter().map(|d| d.participant.clone()).collect();
-    participants.sort();
-    participants.dedup();
-    Ok(Trained {
-        model,
-        variant,
-        dofs: data.manifest.dofs.clone(),
-        demos: kept.len(),
-        participants,
-    })
+    Ok(Trained::new(model, variant, data))
 }
 
 /// Loads a model saved with [`bip::Model::save`], checking it against the dataset's
@@ -82,15 +89,5 @@ pub fn load(path: &Path, data: &Dataset, variant: Variant) -> Result<Trained> {
     let map = Mapping::new(&data.manifest.dofs)?;
     let model =
         Model::load(path, &map.layout).map_err(|e| Error::invalid(path, "model", e.to_string()))?;
-    let kept: Vec<_> = data.kept().collect();
-    let mut participants: Vec<String> = kept.iter().map(|d| d.participant.clone()).collect();
-    participants.sort();
-    participants.dedup();
-    Ok(Trained {
-        model,
-        variant,
-        dofs: data.manifest.dofs.clone(),
-        demos: kept.len(),
-        participants,
-    })
+    Ok(Trained::new(model, variant, data))
 }
