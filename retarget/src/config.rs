@@ -25,6 +25,11 @@ pub struct RetargetConfig {
     /// Press speed of a channel that wants force but reads none yet (at or below the
     /// dead band): it closes the gap at this speed (m/s).
     pub approach_speed_m_per_s: f64,
+    /// Reference force (raw) from which a channel approaches at the full
+    /// `approach_speed_m_per_s`; below it the approach slows in proportion, so a faint
+    /// demand (a model hedging in an edge case) closes slowly. 0: always the full speed
+    /// (default). Measured online in RESULTS.md, session 11.
+    pub approach_full_force_raw: f64,
     /// Joint velocity cap as a fraction of each joint's Panda velocity limit (0, 1].
     pub velocity_fraction: f64,
     /// Largest change of any joint target in one tick (rad).
@@ -100,6 +105,7 @@ impl Default for RetargetConfig {
             dead_band_raw: 1.0,
             max_pad_speed_m_per_s: 0.15,
             approach_speed_m_per_s: 0.08,
+            approach_full_force_raw: 0.0,
             velocity_fraction: 0.5,
             max_step_rad: 0.05,
             position_margin_rad: 0.02,
@@ -153,6 +159,15 @@ impl RetargetConfig {
         )?;
         positive(self.max_pad_speed_m_per_s, "max_pad_speed_m_per_s")?;
         positive(self.approach_speed_m_per_s, "approach_speed_m_per_s")?;
+        check(
+            self.approach_full_force_raw.is_finite()
+                && (0.0..=255.0).contains(&self.approach_full_force_raw),
+            "approach_full_force_raw",
+            format!(
+                "must be in [0, 255] raw (0: off), got {}",
+                self.approach_full_force_raw
+            ),
+        )?;
         check(
             self.velocity_fraction.is_finite()
                 && self.velocity_fraction > 0.0
@@ -255,6 +270,20 @@ mod tests {
                     ..d.clone()
                 },
                 "approach_speed_m_per_s",
+            ),
+            (
+                RetargetConfig {
+                    approach_full_force_raw: f64::NAN,
+                    ..d.clone()
+                },
+                "approach_full_force_raw",
+            ),
+            (
+                RetargetConfig {
+                    approach_full_force_raw: -1.0,
+                    ..d.clone()
+                },
+                "approach_full_force_raw",
             ),
             (
                 RetargetConfig {

@@ -15,7 +15,8 @@
 //!    contact its commanded speed is the admittance law b = k · dead_band(ref −
 //!    measured), capped at `max_pad_speed_m_per_s`: press while below the reference,
 //!    back off above it, hold inside the dead band. Before contact (reading within the
-//!    dead band, reference above it) it closes in at `approach_speed_m_per_s`.
+//!    dead band, reference above it) it closes in at `approach_speed_m_per_s`, scaled
+//!    by reference / `approach_full_force_raw` below that force when it is set.
 //! 2. The rows are solved by damped least squares in three priority levels (see
 //!    [`dls::solve_prioritised`]): channels in contact and the hand-separation row;
 //!    then the approach of hand and distal forearm; then the approach of proximal
@@ -522,7 +523,12 @@ impl Retargeter {
                     // Not touching yet: close the gap at the approach speed (the
                     // admittance gain is sized for the stiff loaded contact and would
                     // crawl through free space).
-                    cfg.approach_speed_m_per_s
+                    let full = cfg.approach_full_force_raw;
+                    if full > 0.0 {
+                        cfg.approach_speed_m_per_s * (r / full).min(1.0)
+                    } else {
+                        cfg.approach_speed_m_per_s
+                    }
                 } else {
                     continue;
                 };

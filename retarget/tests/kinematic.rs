@@ -293,6 +293,39 @@ fn reference_force_without_contact_wraps_towards_the_embrace_axis() {
     assert_eq!(out.targets[6..], r0[6..]);
 }
 
+/// With `approach_full_force_raw` set, a channel asking a quarter of that force
+/// approaches at a quarter of the speed (free space, so the solve is linear in the
+/// commanded speed); at or above it, at the full speed, as without the option.
+#[test]
+fn approach_slows_in_proportion_to_a_faint_force_demand() {
+    let model = model();
+    let q0 = model.rest_q();
+    let step = |full: f64, force: f64| {
+        let cfg = RetargetConfig {
+            approach_full_force_raw: full,
+            ..RetargetConfig::default()
+        };
+        let mut ctl = Retargeter::new(&model, cfg).expect("ctl");
+        let mut inp = input(&model, &q0);
+        inp.reference_force[0] = force; // left hand
+        let out = ctl.tick(&inp).expect("tick");
+        let r0 = commanded_of(&model, &q0);
+        let d: Vec<f64> = (0..6).map(|k| out.targets[k] - r0[k]).collect();
+        d
+    };
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let full_speed = step(0.0, 5.0);
+    assert!(norm(&full_speed) > 1e-4, "no approach step: {full_speed:?}");
+    let faint = step(20.0, 5.0);
+    for (a, b) in faint.iter().zip(&full_speed) {
+        assert!(
+            (a - 0.25 * b).abs() < 1e-9 * b.abs().max(1.0),
+            "{faint:?} vs {full_speed:?}"
+        );
+    }
+    assert_eq!(step(20.0, 30.0), step(0.0, 30.0));
+}
+
 #[test]
 fn over_cap_backs_off_whatever_the_reference() {
     let model = model();
