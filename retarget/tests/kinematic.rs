@@ -310,8 +310,7 @@ fn approach_slows_in_proportion_to_a_faint_force_demand() {
         inp.reference_force[0] = force; // left hand
         let out = ctl.tick(&inp).expect("tick");
         let r0 = commanded_of(&model, &q0);
-        let d: Vec<f64> = (0..6).map(|k| out.targets[k] - r0[k]).collect();
-        d
+        (0..6).map(|k| out.targets[k] - r0[k]).collect::<Vec<f64>>()
     };
     let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
     let full_speed = step(0.0, 5.0);
