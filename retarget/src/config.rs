@@ -61,6 +61,13 @@ pub struct RetargetConfig {
     /// reference still loosens) — a torso pad is mostly loaded by the partner's own
     /// embrace, which backing off does not relieve but turns into a let-go.
     pub torso_cap_backoff: bool,
+    /// A chest or back pad over the cap backs off (or holds) only an arm that touches
+    /// the partner: one with a channel reading at least this (raw; above the 6–20 raw
+    /// the robot's own bending reads on a closed arm). An arm that touches nothing
+    /// cannot be what loads the torso pad, and freezing it stopped the close of
+    /// partners who press the chest before the arms arrive (RESULTS.md, session 12).
+    /// 0: every arm, touching or not (before session 12). 0–255.
+    pub torso_cap_arm_contact_raw: f64,
     /// On release (no reference force on an arm) the force offset of each joint
     /// returns towards the reference motion at this speed (rad/s).
     pub release_speed_rad_per_s: f64,
@@ -115,6 +122,7 @@ impl Default for RetargetConfig {
             cap_taper_raw: 40.0,
             cap_motor_lead_rad: 0.02,
             torso_cap_backoff: true,
+            torso_cap_arm_contact_raw: 20.0,
             release_speed_rad_per_s: 1.0,
             min_hand_distance_m: 0.02,
             max_motor_lead_rad: [0.1; 6],
@@ -204,6 +212,14 @@ impl RetargetConfig {
             self.cap_motor_lead_rad.is_finite(),
             "cap_motor_lead_rad",
             format!("must be finite, got {}", self.cap_motor_lead_rad),
+        )?;
+        check(
+            (0.0..=RAW_FULL_SCALE).contains(&self.torso_cap_arm_contact_raw),
+            "torso_cap_arm_contact_raw",
+            format!(
+                "must be in 0–{RAW_FULL_SCALE}, got {}",
+                self.torso_cap_arm_contact_raw
+            ),
         )?;
         positive(self.release_speed_rad_per_s, "release_speed_rad_per_s")?;
         check(
@@ -347,6 +363,20 @@ mod tests {
                     ..d.clone()
                 },
                 "cap_motor_lead_rad",
+            ),
+            (
+                RetargetConfig {
+                    torso_cap_arm_contact_raw: 300.0,
+                    ..d.clone()
+                },
+                "torso_cap_arm_contact_raw",
+            ),
+            (
+                RetargetConfig {
+                    torso_cap_arm_contact_raw: f64::NAN,
+                    ..d.clone()
+                },
+                "torso_cap_arm_contact_raw",
             ),
             (
                 RetargetConfig {

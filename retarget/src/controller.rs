@@ -30,7 +30,8 @@
 //!    While tracking, near the other hand (clearance below `min_hand_distance_m` +
 //!    3 cm) a fifth row holds the arm's share of the hand separation speed at 0, or
 //!    pushes the hands apart below the minimum.
-//! 4. Hard cap: if any pad of the arm, or any chest/back pad, reads above
+//! 4. Hard cap: if any pad of the arm, or any chest/back pad while the arm touches
+//!    (a channel at `torso_cap_arm_contact_raw` or more), reads above
 //!    `force_cap_raw`, every channel of the arm in contact backs off at
 //!    `cap_backoff_speed_m_per_s` and none presses, whatever the reference; the
 //!    arm's targets come to within `cap_motor_lead_rad` of the measured joints (the
@@ -436,10 +437,17 @@ impl Retargeter {
         }
         let over_cap = |sensors: &[usize]| sensors.iter().any(|&s| measured[s] > cfg.force_cap_raw);
         let body_capped = over_cap(&self.body_sensors);
-        // A torso pad over the cap: with `torso_cap_backoff` both arms back off;
-        // otherwise they hold (no channel presses harder, the force law may loosen).
-        let torso_hold = body_capped && !cfg.torso_cap_backoff;
-        let mut arm_capped = [body_capped && cfg.torso_cap_backoff; 2];
+        // A torso pad over the cap: with `torso_cap_backoff` the arms that touch the
+        // partner back off; otherwise they hold (no channel presses harder, the force
+        // law may loosen). An arm that touches nothing cannot be loading the pad.
+        let touches = |arm: usize| {
+            channel_force[4 * arm..4 * arm + 4]
+                .iter()
+                .any(|&f| f >= cfg.torso_cap_arm_contact_raw)
+        };
+        let torso_capped: [bool; 2] = std::array::from_fn(|arm| body_capped && touches(arm));
+        let torso_hold = torso_capped.map(|c| c && !cfg.torso_cap_backoff);
+        let mut arm_capped = torso_capped.map(|c| c && cfg.torso_cap_backoff);
         for (c, ch) in Channel::ALL.iter().enumerate() {
             if over_cap(&self.pads[c].sensors) {
                 arm_capped[arm_of(*ch)] = true;
@@ -491,7 +499,7 @@ impl Retargeter {
             // over-cap: the force law may loosen, not press. Within `cap_taper_raw`
             // below the cap the press slows with the margin left on the arm's most
             // loaded channel (the foam's lag lets a full-speed press overshoot the cap).
-            let press_max = if torso_hold {
+            let press_max = if torso_hold[arm] {
                 0.0
             } else if cfg.cap_taper_raw > 0.0 {
                 let peak = channel_force[4 * arm..4 * arm + 4]
@@ -519,7 +527,7 @@ impl Retargeter {
                 } else if contact {
                     (cfg.admittance_gain_m_per_s_per_count * dead_band(r - m, db))
                         .clamp(-cfg.max_pad_speed_m_per_s, press_max)
-                } else if wants && !torso_hold {
+                } else if wants && !torso_hold[arm] {
                     // Not touching yet: close the gap at the approach speed (the
                     // admittance gain is sized for the stiff loaded contact and would
                     // crawl through free space).
@@ -641,7 +649,7 @@ impl Retargeter {
                 let h = self.hand_hold[k];
                 // The cap overrides the reference: held-back reference motion does not
                 // unwind into a pad over the cap.
-                if h == 0.0 || arm_capped[arm] || torso_hold {
+                if h == 0.0 || arm_capped[arm] || torso_hold[arm] {
                     continue;
                 }
                 let r = input.reference_q[k];
@@ -839,7 +847,8 @@ impl Retargeter {
                 if shortfall <= db {
                     continue;
                 }
-                let blocked = arm_capped[arm] || torso_hold || achieved[i] < 0.5 * wanted[arm][i];
+                let blocked =
+                    arm_capped[arm] || torso_hold[arm] || achieved[i] < 0.5 * wanted[arm][i];
                 if blocked {
                     infeasible[c] = shortfall;
                 }

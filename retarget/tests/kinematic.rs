@@ -346,6 +346,55 @@ fn over_cap_backs_off_whatever_the_reference() {
 }
 
 #[test]
+fn torso_over_cap_stops_only_the_arms_that_touch_when_asked() {
+    let model = model();
+    let chest = (0..SENSOR_COUNT)
+        .find(|&s| model.groups()[model.sensors()[s].group].starts_with("chest"))
+        .expect("a chest pad");
+    let upper_left = model.channel_sensors(robots::Channel::ALL[3])[0];
+    let q0 = model.rest_q();
+    let rest = commanded_of(&model, &q0);
+    // The partner presses a chest pad over the cap while the reference closes the
+    // arms; the measured joints stay at rest (the motors have not moved yet).
+    let run = |contact_raw: f64, left_reads: f64| {
+        let cfg = RetargetConfig {
+            torso_cap_arm_contact_raw: contact_raw,
+            ..RetargetConfig::default()
+        };
+        let lead = cfg.cap_motor_lead_rad;
+        let mut ctl = Retargeter::new(&model, cfg).expect("ctl");
+        let mut inp = input(&model, &q0);
+        for k in 0..12 {
+            inp.reference_q[k] += 0.1;
+        }
+        inp.measured[chest] = 200.0;
+        inp.measured[upper_left] = left_reads;
+        let mut out = ctl.tick(&inp).expect("tick");
+        for _ in 0..30 {
+            out = ctl.tick(&inp).expect("tick");
+        }
+        assert!(out.capped);
+        let pinned = |arm: usize| {
+            (0..6).all(|j| (out.targets[6 * arm + j] - rest[6 * arm + j]).abs() <= lead + 1e-12)
+        };
+        let follows = |arm: usize| {
+            (0..6).all(|j| (out.targets[6 * arm + j] - inp.reference_q[6 * arm + j]).abs() < 1e-9)
+        };
+        (pinned(0), follows(0), pinned(1), follows(1))
+    };
+    // 0: both arms stop, touching or not.
+    assert_eq!(run(0.0, 0.0), (true, false, true, false));
+    // Only arms that read at least 20 raw (the default): neither touches, both follow
+    // the reference.
+    assert_eq!(run(20.0, 0.0), (false, true, false, true));
+    // The left upper arm reads 30 raw: the left arm stops, the right one follows.
+    assert_eq!(run(20.0, 30.0), (true, false, false, true));
+    // 10 raw is below the threshold: the left arm is not taken as touching.
+    assert_eq!(run(20.0, 10.0), (false, true, false, true));
+    assert_eq!(RetargetConfig::default().torso_cap_arm_contact_raw, 20.0);
+}
+
+#[test]
 fn above_reference_backs_off_and_release_returns_to_reference() {
     let model = model();
     let cfg = RetargetConfig::default();

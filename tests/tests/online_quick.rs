@@ -158,9 +158,10 @@ fn robot_max(r: &online::TrialRecord) -> f64 {
 #[test]
 #[ignore = "fails on the system as built (contact criteria without self-deformation, hand pads \
             over the fingertips, joints on 16 x 0.01 Gaussians, online keypoint floor 3e3, \
-            forward phase search, quick preset, 12 of 12 demos kept): comfort_band fails — both \
-            arms touch for 1.0 s, then the contact readings over the partner's hold have medians \
-            1 (left) and 3 (right) raw; it releases 2.30 s after the cue. Without the phase \
+            forward phase search, torso cap on touching arms only, quick preset, 12 of 12 demos \
+            kept): comfort_band fails — both arms touch for 1.3 s, then the contact readings \
+            over the partner's hold have medians 1 (left) and 4 (right) raw; it releases 2.29 s \
+            after the cue. Without the phase \
             search it never released (duration and release failed too). The same observations \
             replayed through fresh filters without the search (benchmarks/examples/\
             replay_filter.rs --no-relocalise, seeds 1-6) end at phase 0.08-1.00: with 12 \
@@ -215,10 +216,11 @@ fn hold_and_approach_velocity(run: &TrialRun) -> (f64, f64) {
 #[test]
 #[ignore = "fails on the system as built (contact criteria without self-deformation, hand pads \
             over the fingertips, joints on 16 x 0.01 Gaussians, online keypoint floor 3e3, \
-            forward phase search, quick preset, 12 of 12 demos kept): the trial succeeds — it \
-            holds (contact medians 12 / 25 raw, both arms in contact 2.9 s) and releases 1.56 s \
-            after the partner's cue — but the phase only slows during the hold (0.074 /s vs \
-            0.126 /s on the approach; the test asks < 25 %); the same without the phase search"]
+            forward phase search, torso cap on touching arms only, quick preset, 12 of 12 demos \
+            kept): the trial succeeds — it holds (contact medians 27 / 38 raw, both arms in \
+            contact 4.5 s) and releases 1.53 s after the partner's cue — but the phase only \
+            slows during the hold (0.079 /s vs 0.126 /s on the approach; the test asks < 25 %); \
+            the same without the phase search"]
 fn long_hug_holds_phase_during_the_hold_and_releases_after_the_partner() {
     let run = trial(Behaviour::StandardHugLong, 0);
     let (hold, approach) = hold_and_approach_velocity(&run);
