@@ -153,6 +153,15 @@ fn positive(value: f64, field: &'static str) -> Result<()> {
     )
 }
 
+/// A force in raw counts, 0 (off) up to full scale.
+fn raw_count(value: f64, field: &'static str) -> Result<()> {
+    check(
+        (0.0..=RAW_FULL_SCALE).contains(&value),
+        field,
+        format!("must be in [0, {RAW_FULL_SCALE}] raw (0: off), got {value}"),
+    )
+}
+
 impl RetargetConfig {
     /// Checks every field; the error names the first offending one.
     pub fn validate(&self) -> Result<()> {
@@ -167,15 +176,7 @@ impl RetargetConfig {
         )?;
         positive(self.max_pad_speed_m_per_s, "max_pad_speed_m_per_s")?;
         positive(self.approach_speed_m_per_s, "approach_speed_m_per_s")?;
-        check(
-            self.approach_full_force_raw.is_finite()
-                && (0.0..=255.0).contains(&self.approach_full_force_raw),
-            "approach_full_force_raw",
-            format!(
-                "must be in [0, 255] raw (0: off), got {}",
-                self.approach_full_force_raw
-            ),
-        )?;
+        raw_count(self.approach_full_force_raw, "approach_full_force_raw")?;
         check(
             self.velocity_fraction.is_finite()
                 && self.velocity_fraction > 0.0
@@ -213,14 +214,7 @@ impl RetargetConfig {
             "cap_motor_lead_rad",
             format!("must be finite, got {}", self.cap_motor_lead_rad),
         )?;
-        check(
-            (0.0..=RAW_FULL_SCALE).contains(&self.torso_cap_arm_contact_raw),
-            "torso_cap_arm_contact_raw",
-            format!(
-                "must be in 0–{RAW_FULL_SCALE}, got {}",
-                self.torso_cap_arm_contact_raw
-            ),
-        )?;
+        raw_count(self.torso_cap_arm_contact_raw, "torso_cap_arm_contact_raw")?;
         positive(self.release_speed_rad_per_s, "release_speed_rad_per_s")?;
         check(
             self.min_hand_distance_m.is_finite() && self.min_hand_distance_m >= 0.0,
