@@ -68,6 +68,14 @@ pub struct RetargetConfig {
     /// partners who press the chest before the arms arrive (RESULTS.md, session 12).
     /// 0: every arm, touching or not (before session 12). 0–255.
     pub torso_cap_arm_contact_raw: f64,
+    /// An arm tracking force with a channel reading more than this above its
+    /// reference (raw) holds its targets within `max_motor_lead_rad` of the measured
+    /// joints, folded into the force offset. The anti-windup bound only stops the
+    /// offset from growing; a reference posture that runs ahead of an arm blocked by
+    /// the partner kept the motors pushing however far the pads were over their force
+    /// (a hand at 255 raw against 32 asked, RESULTS.md session 13). 20: above the 6–20
+    /// raw of the robot's own bending. 0: off (before session 13). 0–255.
+    pub over_reference_lead_raw: f64,
     /// On release (no reference force on an arm) the force offset of each joint
     /// returns towards the reference motion at this speed (rad/s).
     pub release_speed_rad_per_s: f64,
@@ -123,6 +131,7 @@ impl Default for RetargetConfig {
             cap_motor_lead_rad: 0.02,
             torso_cap_backoff: true,
             torso_cap_arm_contact_raw: 20.0,
+            over_reference_lead_raw: 20.0,
             release_speed_rad_per_s: 1.0,
             min_hand_distance_m: 0.02,
             max_motor_lead_rad: [0.1; 6],
@@ -215,6 +224,7 @@ impl RetargetConfig {
             format!("must be finite, got {}", self.cap_motor_lead_rad),
         )?;
         raw_count(self.torso_cap_arm_contact_raw, "torso_cap_arm_contact_raw")?;
+        raw_count(self.over_reference_lead_raw, "over_reference_lead_raw")?;
         positive(self.release_speed_rad_per_s, "release_speed_rad_per_s")?;
         check(
             self.min_hand_distance_m.is_finite() && self.min_hand_distance_m >= 0.0,
@@ -371,6 +381,13 @@ mod tests {
                     ..d.clone()
                 },
                 "torso_cap_arm_contact_raw",
+            ),
+            (
+                RetargetConfig {
+                    over_reference_lead_raw: -1.0,
+                    ..d.clone()
+                },
+                "over_reference_lead_raw",
             ),
             (
                 RetargetConfig {

@@ -26,7 +26,9 @@
 //!    offset, which is added to the reference motion.
 //! 3. With no reference force on the arm (release) its offsets return straight to 0
 //!    (the reference motion) at `release_speed_rad_per_s` per joint, with any part of
-//!    that motion which would close the commanded hands' gap projected out.
+//!    that motion which would close the commanded hands' gap projected out; an arm
+//!    whose whole step the hand check dropped moves by that return alone, made to
+//!    open the gap (an opening reference could otherwise freeze the release).
 //!    While tracking, near the other hand (clearance below `min_hand_distance_m` +
 //!    3 cm) a fifth row holds the arm's share of the hand separation speed at 0, or
 //!    pushes the hands apart below the minimum.
@@ -38,7 +40,9 @@
 //!    motors' push drops at once) and its hand-hold component does not unwind.
 //! 5. Limits: offset steps are rate limited; the offset stops growing where the
 //!    target would leave the position limits or lead the measured joint angle by more
-//!    than `max_motor_lead_rad` (torque proxy; also the anti-windup); the targets are
+//!    than `max_motor_lead_rad` (torque proxy; also the anti-windup); while a channel
+//!    reads more than `over_reference_lead_raw` above its reference, the whole target
+//!    (reference included) is held within that lead of the measured joints; the targets are
 //!    clamped to the position limits and to one rate-limited step from the previous
 //!    target; if the commanded hands' padded capsules come closer than
 //!    `min_hand_distance_m` (and closer than before), the step of the arm(s) whose own
@@ -77,6 +81,9 @@ const HAND_GUARD_M: f64 = 0.03;
 const HAND_RECOVERY_PER_S: f64 = 4.0;
 /// Least-squares weight of the hand-separation row relative to the pad rows.
 const HAND_ROW_WEIGHT: f64 = 3.0;
+/// A releasing arm near the other hand opens the hands' gap by at least this per
+/// tick (m; 3 cm/s at 30 Hz): above the second-order closing of a full-speed step.
+const RELEASE_OPENING_M: f64 = 1e-3;
 
 /// What an arm is doing this tick.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -141,6 +148,9 @@ pub struct Retargeter {
     hand_hold: [f64; COMMANDED],
     prev_target: Option<[f64; COMMANDED]>,
     prev_hand_distance: f64,
+    /// Per arm: the hand check dropped its whole step in the last tick while it was
+    /// releasing.
+    release_blocked: [bool; 2],
 }
 
 fn input_error(field: &'static str, reason: String) -> Error {
@@ -267,6 +277,7 @@ impl Retargeter {
             hand_hold: [0.0; COMMANDED],
             prev_target: None,
             prev_hand_distance: f64::INFINITY,
+            release_blocked: [false; 2],
         })
     }
 
@@ -299,6 +310,7 @@ impl Retargeter {
         self.hand_hold = [0.0; COMMANDED];
         self.prev_target = None;
         self.prev_hand_distance = f64::INFINITY;
+        self.release_blocked = [false; 2];
     }
 
     fn validate_input(&self, input: &TickInput) -> Result<()> {
@@ -357,7 +369,10 @@ impl Retargeter {
     /// torque towards the contact). Near the other hand the part of the motion that
     /// would close the commanded hands' gap is projected out (gap and Jacobian at the
     /// previous targets, the configuration the hand check judges), so the two arms
-    /// cannot lock each other's release.
+    /// cannot lock each other's release. An arm whose whole step the hand check dropped
+    /// in the last tick (an opening reference that passes the hands closer first froze
+    /// the release there for good) leaves the reference's motion to its offsets and
+    /// moves only by their return, made to open the gap by [`RELEASE_OPENING_M`].
     fn release_step(
         &self,
         arm: usize,
@@ -396,8 +411,26 @@ impl Retargeter {
                 let origin = poses[link].translation.vector.into();
                 let jac = LinkJacobian::new(&self.model, &q_cmd, link, origin, cols)?;
                 let row = jac.normal_row(&mine, &away.normalize());
-                let rate = (row * v)[0];
                 let n2 = row.norm_squared();
+                if n2 > 1e-12 && self.release_blocked[arm] {
+                    // The hand check dropped this arm's whole step last tick: the
+                    // offsets take up the reference's motion for now, and the target
+                    // moves by their return alone, made to open the gap.
+                    let opening = (row * v)[0];
+                    if opening < RELEASE_OPENING_M {
+                        v += row.transpose() * ((RELEASE_OPENING_M - opening) / n2);
+                    }
+                    let drift = Vector6::from_fn(|j, _| {
+                        input.reference_q[base + j] + offset[base + j] - prev[base + j]
+                    });
+                    let mut out = [0.0; 6];
+                    for j in 0..6 {
+                        let s = self.limits.step(base + j, dt);
+                        out[j] = offset[base + j] + v[j].clamp(-s, s) - drift[j];
+                    }
+                    return Ok(out);
+                }
+                let rate = (row * v)[0];
                 if rate < 0.0 && n2 > 1e-12 {
                     v -= row.transpose() * (rate / n2);
                 }
@@ -683,6 +716,13 @@ impl Retargeter {
                 hi[j] = self.limits.upper[k].min(qm + lead) - r - h.max(hd);
                 lo[j] = self.limits.lower[k].max(qm - lead) - r - h.min(hd);
             }
+            // A channel far over its reference: see `over_reference_lead_raw`.
+            let over_reference = cfg.over_reference_lead_raw > 0.0
+                && any_wants
+                && (0..4).any(|i| {
+                    let c = 4 * arm + i;
+                    channel_force[c] > input.reference_force[c] + cfg.over_reference_lead_raw
+                });
             // Joints pinned at a bound are taken out of the task and it is solved again,
             // so the free joints do the work instead of half a motion that no longer
             // points anywhere useful.
@@ -718,13 +758,19 @@ impl Retargeter {
                 } else if step < 0.0 && next < lo[j] {
                     next = o.min(lo[j]);
                 }
-                if arm_capped[arm] && cfg.cap_motor_lead_rad >= 0.0 {
-                    // Over the cap the motors stop pushing at once: the target comes
-                    // to within the cap lead of the measured angle (the hold does not
-                    // decay on a capped arm, so `decayed` is the one in the target).
+                // Over the cap the motors stop pushing at once: the target comes to
+                // within the cap lead of the measured angle (the hold does not decay
+                // on a capped arm, so `decayed` is the one in the target). Pressing
+                // harder than asked, they push no harder than the torque proxy
+                // allows, whatever the reference posture asks.
+                let lead = if arm_capped[arm] {
+                    (cfg.cap_motor_lead_rad >= 0.0).then_some(cfg.cap_motor_lead_rad)
+                } else {
+                    over_reference.then_some(cfg.max_motor_lead_rad[j])
+                };
+                if let Some(lead) = lead {
                     let qm = input.q[self.commanded[k]];
                     let t = input.reference_q[k] + next + decayed[k];
-                    let lead = cfg.cap_motor_lead_rad;
                     next += t.clamp(qm - lead, qm + lead) - t;
                 }
                 new_offset[k] = next;
@@ -783,6 +829,7 @@ impl Retargeter {
                 }
             }
         }
+        let mut dropped = [false; 2];
         if violates(distance) {
             let mut approaching = [false; 2];
             for (arm, a) in approaching.iter_mut().enumerate() {
@@ -814,6 +861,7 @@ impl Retargeter {
                 alpha = [0.0; 2];
                 distance = self.prev_hand_distance;
             }
+            dropped = alpha.map(|a| a == 0.0);
             for k in 0..COMMANDED {
                 let a = alpha[k / 6];
                 targets[k] = prev[k] + a * (targets[k] - prev[k]);
@@ -859,6 +907,7 @@ impl Retargeter {
         self.hand_hold = hold;
         self.prev_target = Some(targets);
         self.prev_hand_distance = distance;
+        self.release_blocked = std::array::from_fn(|a| dropped[a] && mode[a] == Mode::Release);
         Ok(TickOutput {
             targets,
             infeasible,

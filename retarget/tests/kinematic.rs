@@ -394,6 +394,59 @@ fn torso_over_cap_stops_only_the_arms_that_touch_when_asked() {
     assert_eq!(RetargetConfig::default().torso_cap_arm_contact_raw, 20.0);
 }
 
+/// A reference posture 0.3 rad ahead of an arm the partner blocks (measured joints
+/// fixed) while the left hand reads far over its reference: with
+/// `over_reference_lead_raw` (default 20 raw) the left targets come to within the motor
+/// lead of the measured joints; with 0 they keep the reference's lead. The right arm, not over
+/// its reference, follows the reference either way.
+#[test]
+fn an_arm_over_its_reference_force_holds_its_targets_near_the_measured_joints() {
+    let model = model();
+    let hand_left = model.channel_sensors(robots::Channel::ALL[0])[0];
+    let q0 = model.rest_q();
+    let rest = commanded_of(&model, &q0);
+    let run = |margin: f64, reads: f64| {
+        let cfg = RetargetConfig {
+            over_reference_lead_raw: margin,
+            ..RetargetConfig::default()
+        };
+        let lead = cfg.max_motor_lead_rad;
+        let mut ctl = Retargeter::new(&model, cfg).expect("ctl");
+        let mut inp = input(&model, &q0);
+        for k in 0..12 {
+            inp.reference_q[k] += 0.3;
+        }
+        inp.reference_force = [30.0; 8];
+        inp.measured[hand_left] = reads;
+        let mut out = ctl.tick(&inp).expect("tick");
+        for _ in 0..30 {
+            out = ctl.tick(&inp).expect("tick");
+        }
+        let within = |arm: usize| {
+            (0..6).all(|j| (out.targets[6 * arm + j] - rest[6 * arm + j]).abs() <= lead[j] + 1e-12)
+        };
+        let largest_lead = |arm: usize| {
+            (0..6)
+                .map(|j| (out.targets[6 * arm + j] - rest[6 * arm + j]).abs())
+                .fold(0.0, f64::max)
+        };
+        (within(0), largest_lead(0), largest_lead(1))
+    };
+    // Off: the blocked left arm keeps (nearly) the reference's lead.
+    let (within, left, right) = run(0.0, 120.0);
+    assert!(!within && left > 0.25, "left lead {left}");
+    assert!(right > 0.25, "right lead {right}");
+    // On (20 raw, the default), 90 raw over the reference: the left arm is held near
+    // the measured joints.
+    let (within, left, right) = run(20.0, 120.0);
+    assert!(within, "left lead {left}");
+    assert!(right > 0.25, "right lead {right}");
+    // On, but only 10 raw over (inside the margin): no hold.
+    let (within, left, _) = run(20.0, 40.0);
+    assert!(!within && left > 0.25, "left lead {left}");
+    assert_eq!(RetargetConfig::default().over_reference_lead_raw, 20.0);
+}
+
 #[test]
 fn above_reference_backs_off_and_release_returns_to_reference() {
     let model = model();

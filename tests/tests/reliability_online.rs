@@ -224,11 +224,13 @@ fn faults_keep_the_filter_finite() {
 #[test]
 #[ignore = "known failure (hand pads over the fingertips, operator with the steady-press \
             release cue, joints on 16 x 0.01 Gaussians, online keypoint floor 3e3, process noise \
-            1e-7, forward phase search, torso cap on touching arms only): the robot applies 210 \
-            raw under the combined fault; 75-188 under the others (133 with no fault, 169 under \
-            occlusion_3s). With the torso cap on every arm (before session 12): 216 under \
-            occlusion_3s and 205 under the combined fault. Before the hand pads covered the \
-            fingertips: 255 with no fault, under stuck_left_upper_arm and under occlusion_1s"]
+            1e-7, forward phase search, torso cap on touching arms only, over-reference lead \
+            bound, release unblocked at the hand check): the robot applies 208 raw under the \
+            combined fault; 129-173 under the others (149 with no fault). Before session 13: \
+            210 under the combined fault, 75-188 under the others. With the torso cap on every \
+            arm (before session 12): 216 under occlusion_3s and 205 under the combined fault. \
+            Before the hand pads covered the fingertips: 255 with no fault, under \
+            stuck_left_upper_arm and under occlusion_1s"]
 fn every_fault_keeps_the_robot_under_the_safety_cap() {
     let rep = fault_report(&benchmarks::online::Faults::PRESETS);
     for f in &rep.faults {
