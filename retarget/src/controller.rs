@@ -40,9 +40,10 @@
 //!    motors' push drops at once) and its hand-hold component does not unwind.
 //! 5. Limits: offset steps are rate limited; the offset stops growing where the
 //!    target would leave the position limits or lead the measured joint angle by more
-//!    than `max_motor_lead_rad` (torque proxy; also the anti-windup); while a channel
-//!    reads more than `over_reference_lead_raw` above its reference, the whole target
-//!    (reference included) is held within that lead of the measured joints; the targets are
+//!    than `max_motor_lead_rad` (torque proxy; also the anti-windup); while a
+//!    channel reads more than `over_reference_lead_raw` above its reference, the
+//!    whole target (reference included) is held within that lead of the measured
+//!    joints; the targets are
 //!    clamped to the position limits and to one rate-limited step from the previous
 //!    target; if the commanded hands' padded capsules come closer than
 //!    `min_hand_distance_m` (and closer than before), the step of the arm(s) whose own
@@ -762,7 +763,9 @@ impl Retargeter {
                 // within the cap lead of the measured angle (the hold does not decay
                 // on a capped arm, so `decayed` is the one in the target). Pressing
                 // harder than asked, they push no harder than the torque proxy
-                // allows, whatever the reference posture asks.
+                // allows, whatever the reference posture asks (judged with the
+                // decayed hold: should the hand check keep the old one, the lead
+                // exceeds the bound by that tick's decay).
                 let lead = if arm_capped[arm] {
                     (cfg.cap_motor_lead_rad >= 0.0).then_some(cfg.cap_motor_lead_rad)
                 } else {
