@@ -6,7 +6,7 @@
 use std::error::Error;
 
 use retarget::{RetargetConfig, Retargeter, TickInput};
-use robots::RobotModel;
+use robots::{Channel, RobotModel};
 
 fn main() -> Result<(), Box<dyn Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -32,19 +32,10 @@ fn main() -> Result<(), Box<dyn Error>> {
     let ref_q: Vec<usize> = (0..12)
         .map(|i| col(&format!("ref_q{i}")))
         .collect::<Result<_, _>>()?;
-    let names = [
-        "left_hand",
-        "left_forearm_distal",
-        "left_forearm_proximal",
-        "left_upper_arm",
-        "right_hand",
-        "right_forearm_distal",
-        "right_forearm_proximal",
-        "right_upper_arm",
-    ];
-    let ref_f: Vec<usize> = names
+    // The trace names its force columns after the channels (online traces).
+    let ref_f: Vec<usize> = Channel::ALL
         .iter()
-        .map(|n| col(&format!("ref_{n}")))
+        .map(|c| col(&format!("ref_{}", c.name())))
         .collect::<Result<_, _>>()?;
     let model = RobotModel::builtin()?;
     let config = match std::env::var("RETARGET_CONFIG") {

@@ -256,6 +256,16 @@ fn follows_the_reference_motion_without_forces() {
     assert_eq!(out.infeasible, [0.0; 8]);
 }
 
+/// Runs ticks of the same input: the measured joints held where they are (blocked
+/// arms, or motors that have not moved yet).
+fn run_held(ctl: &mut Retargeter, inp: &TickInput, ticks: usize) -> retarget::TickOutput {
+    let mut out = ctl.tick(inp).expect("tick");
+    for _ in 1..ticks {
+        out = ctl.tick(inp).expect("tick");
+    }
+    out
+}
+
 /// Runs ticks where the robot tracks its targets exactly (q = previous targets).
 fn run_kinematic(
     model: &RobotModel,
@@ -369,10 +379,7 @@ fn torso_over_cap_stops_only_the_arms_that_touch_when_asked() {
         }
         inp.measured[chest] = 200.0;
         inp.measured[upper_left] = left_reads;
-        let mut out = ctl.tick(&inp).expect("tick");
-        for _ in 0..30 {
-            out = ctl.tick(&inp).expect("tick");
-        }
+        let out = run_held(&mut ctl, &inp, 31);
         assert!(out.capped);
         let pinned = |arm: usize| {
             (0..6).all(|j| (out.targets[6 * arm + j] - rest[6 * arm + j]).abs() <= lead + 1e-12)
@@ -418,10 +425,7 @@ fn an_arm_over_its_reference_force_holds_its_targets_near_the_measured_joints() 
         }
         inp.reference_force = [30.0; 8];
         inp.measured[hand_left] = reads;
-        let mut out = ctl.tick(&inp).expect("tick");
-        for _ in 0..30 {
-            out = ctl.tick(&inp).expect("tick");
-        }
+        let out = run_held(&mut ctl, &inp, 31);
         let within = |arm: usize| {
             (0..6).all(|j| (out.targets[6 * arm + j] - rest[6 * arm + j]).abs() <= lead[j] + 1e-12)
         };
