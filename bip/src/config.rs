@@ -148,6 +148,19 @@ pub struct KindFloor {
     pub floor: f64,
 }
 
+/// A measurement-noise floor for the DoFs whose model-layout name starts with `prefix`
+/// (say `group.left_`), replacing the kind's floor for them: DoFs of one kind can differ
+/// in how much they should be trusted (the robot's own arm pads read what the robot
+/// presses, the torso pads what the partner does).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DofFloor {
+    /// Start of the model-layout DoF names it applies to (non-empty).
+    pub prefix: String,
+    /// Floor added to the DoF's training MSE (DoF units²).
+    pub floor: f64,
+}
+
 /// Everything `fit` needs. Units: phase is dimensionless in [0, 1]; phase velocity is phase
 /// per sample; R and its floor are in the DoF's own squared units.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -186,6 +199,9 @@ pub struct BipConfig {
     pub r_floor: f64,
     /// Per-kind floors overriding `r_floor` for the DoFs of that kind.
     pub kind_r_floors: Vec<KindFloor>,
+    /// Per-name floors overriding both for the DoFs whose name matches; the first
+    /// matching prefix wins.
+    pub dof_r_floors: Vec<DofFloor>,
     /// Ensemble size cap; with fewer than the demos a seeded subset is used. `None` = all.
     pub ensemble_size: Option<usize>,
     /// Master seed (ensemble subset, filter perturbations).
@@ -210,6 +226,7 @@ impl Default for BipConfig {
             relocalise: RelocaliseConfig::default(),
             r_floor: 1e-4,
             kind_r_floors: Vec::new(),
+            dof_r_floors: Vec::new(),
             ensemble_size: None,
             seed: 0,
         }
@@ -245,6 +262,14 @@ impl BipConfig {
             .iter()
             .find(|k| k.kind == kind)
             .map_or(self.r_floor, |k| k.floor)
+    }
+
+    /// The measurement-noise floor of the DoF called `name`, of `kind`.
+    pub fn r_floor_for(&self, name: &str, kind: DofKind) -> f64 {
+        self.dof_r_floors
+            .iter()
+            .find(|d| name.starts_with(d.prefix.as_str()))
+            .map_or_else(|| self.r_floor_of(kind), |d| d.floor)
     }
 
     /// Checks every field; the error names the first offending one.
@@ -296,6 +321,15 @@ impl BipConfig {
                     format!("{:?} appears twice", kf.kind),
                 ));
             }
+        }
+        for (i, df) in self.dof_r_floors.iter().enumerate() {
+            if df.prefix.is_empty() {
+                return Err(config_err(
+                    &format!("dof_r_floors[{i}].prefix"),
+                    "must not be empty",
+                ));
+            }
+            positive(&format!("dof_r_floors[{i}].floor"), df.floor)?;
         }
         if let Some(e) = self.ensemble_size
             && e < 2

@@ -72,7 +72,7 @@ pub mod ols;
 
 pub use basis::GaussianBasis;
 pub use config::{
-    BipConfig, EnsembleUpdate, Features, KindBasis, KindFloor, MifsConfig, OlsConfig,
+    BipConfig, DofFloor, EnsembleUpdate, Features, KindBasis, KindFloor, MifsConfig, OlsConfig,
     RelocaliseConfig, Variant,
 };
 pub use dataset::{Dataset, fill_gaps};

@@ -196,8 +196,8 @@ impl BipConfig {
         }
         let r_diag = mse
             .iter()
-            .zip(&layout.kinds)
-            .map(|(v, &k)| v + self.r_floor_of(k))
+            .zip(layout.names.iter().zip(&layout.kinds))
+            .map(|(v, (n, &k))| v + self.r_floor_for(n, k))
             .collect();
         Ok(Model {
             format_version: FORMAT_VERSION,

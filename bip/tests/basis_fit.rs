@@ -1,7 +1,7 @@
 //! Basis fit oracles: exact recovery, residual variance of least squares, R = MSE + floor,
 //! gap filling.
 
-use bip::{BipConfig, Dataset, DofKind, DofLayout, GaussianBasis, KindFloor, fill_gaps};
+use bip::{BipConfig, Dataset, DofFloor, DofKind, DofLayout, GaussianBasis, KindFloor, fill_gaps};
 use nalgebra::DMatrix;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -92,7 +92,9 @@ fn residual_variance_and_r_diag() {
         vec![DofKind::Pose, DofKind::Joint],
     )
     .unwrap();
-    let m2 = cfg.fit(&Dataset::new(layout, demos).unwrap()).unwrap();
+    let m2 = cfg
+        .fit(&Dataset::new(layout.clone(), demos.clone()).unwrap())
+        .unwrap();
     let rep2 = m2.report();
     assert!((rep2.r_diag[0] - rep2.reconstruction_mse[0] - 2.0).abs() < 1e-12);
     assert!((rep2.r_diag[1] - 1e-3).abs() < 1e-9);
@@ -115,6 +117,39 @@ fn residual_variance_and_r_diag() {
             .to_string()
             .contains("kind_r_floors[1].kind")
     );
+
+    // A per-name floor replaces the kind's for the DoFs it names only; the first match wins.
+    let cfg = BipConfig {
+        dof_r_floors: vec![
+            DofFloor {
+                prefix: "noi".into(),
+                floor: 5.0,
+            },
+            DofFloor {
+                prefix: "noisy".into(),
+                floor: 7.0,
+            },
+        ],
+        ..cfg
+    };
+    let m3 = cfg.fit(&Dataset::new(layout, demos).unwrap()).unwrap();
+    let rep3 = m3.report();
+    assert!((rep3.r_diag[0] - rep3.reconstruction_mse[0] - 5.0).abs() < 1e-12);
+    assert!((rep3.r_diag[1] - 1e-3).abs() < 1e-9);
+    for (prefix, floor, field) in [
+        ("", 1.0, "dof_r_floors[0].prefix"),
+        ("noisy", 0.0, "dof_r_floors[0].floor"),
+    ] {
+        let c = BipConfig {
+            dof_r_floors: vec![DofFloor {
+                prefix: prefix.into(),
+                floor,
+            }],
+            ..BipConfig::default()
+        };
+        let e = c.validate().unwrap_err().to_string();
+        assert!(e.contains(field), "{e}");
+    }
 }
 
 #[test]

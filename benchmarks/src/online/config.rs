@@ -190,6 +190,25 @@ pub const ONLINE_PROCESS_NOISE: f64 = 1e-7;
 /// see RESULTS.md, session 7.)
 pub const ONLINE_POSE_R_FLOOR: f64 = 3e3;
 
+/// Measurement-noise floor of the robot's own arm-pad DoFs in the online filter (raw²),
+/// instead of [`crate::offline::HUG_R_FLOOR`] (1e4), which the chest and back pads keep:
+/// an arm pad reads what the robot's embrace presses, which online follows the robot's
+/// own (lagging, retargeted) motion rather than the partner, and fed back it held the
+/// phase to the robot's arms. Applies to the DoFs named by [`ONLINE_ARM_PAD_PREFIXES`].
+/// Compared with `hugbench [--config C] online --data D --out O` on the nine paper-preset
+/// datasets of the session-13 sweeps (seeds 2020–2028; `[[online.bip.dof_r_floors]]`),
+/// against 1e4: 106 → 112, 83 → 89 and 76 → 79 of 198 per set of three, +1.7 per 66
+/// (standard error 1.0); 1e6 gave 111 on seeds 2020–2022; lower floors on all input
+/// forces (3e3: 91, 1e3: 80) or on the torso pads only (1e3: 98, 3e2: 91) were worse
+/// (RESULTS.md, session 14).
+pub const ONLINE_ARM_PAD_R_FLOOR: f64 = 1e5;
+
+/// Model-layout name prefixes of the arm-pad DoFs: the Group variants' arm groups and the
+/// All / MIFS variants' arm sensors (every robot sensor named `left_*` / `right_*` is on
+/// an arm; the torso's are `chest_*` / `back_*`).
+pub const ONLINE_ARM_PAD_PREFIXES: [&str; 4] =
+    ["group.left_", "group.right_", "sensor.left_", "sensor.right_"];
+
 /// The online filter runs bip's forward phase search ([`bip::RelocaliseConfig`], its
 /// defaults: 101 phases, 3 nats over 15 samples, jumps ≥ 0.1). Without it the ensemble
 /// update stalls in the hold once the partner steps back: the phase halts mid-hug and
@@ -213,7 +232,8 @@ pub struct OnlineConfig {
     /// Default: the offline protocol's (`crate::offline::hug_bip_config`, measurement-
     /// noise floor `HUG_R_FLOOR`), so that Table I and the online test fit one model,
     /// whose filter runs online with [`ONLINE_PROCESS_NOISE`], the keypoint floor
-    /// [`ONLINE_POSE_R_FLOOR`] and the forward phase search ([`ONLINE_RELOCALISE`]).
+    /// [`ONLINE_POSE_R_FLOOR`], the arm-pad floor [`ONLINE_ARM_PAD_R_FLOOR`] and the
+    /// forward phase search ([`ONLINE_RELOCALISE`]).
     pub bip: bip::BipConfig,
     /// Standard long hugs per partner (paper: 6).
     pub long_hugs: usize,
@@ -267,6 +287,13 @@ impl Default for OnlineConfig {
                     kind: bip::DofKind::Pose,
                     floor: ONLINE_POSE_R_FLOOR,
                 }],
+                dof_r_floors: ONLINE_ARM_PAD_PREFIXES
+                    .iter()
+                    .map(|p| bip::DofFloor {
+                        prefix: (*p).into(),
+                        floor: ONLINE_ARM_PAD_R_FLOOR,
+                    })
+                    .collect(),
                 relocalise: bip::RelocaliseConfig {
                     enabled: ONLINE_RELOCALISE,
                     ..bip::RelocaliseConfig::default()

@@ -60,7 +60,7 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
     let _ = writeln!(
         o,
         "Model: {} trained on {} demonstrations of {} (state dimension {}, {} ensemble members, \
-         measurement-noise floor {:e}, keypoints {:e}, filter process noise {:e}, {} update{}), phase look-ahead {:.2}, master seed {}. \
+         measurement-noise floor {:e}, keypoints {:e}{}, filter process noise {:e}, {} update{}), phase look-ahead {:.2}, master seed {}. \
          No teleoperator: the model's 12 reference joints and 8 reference channel forces go through the \
          retargeting controller at 30 Hz.\n",
         r.model.variant,
@@ -70,6 +70,12 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
         r.model.ensemble,
         r.config.bip.r_floor,
         r.config.bip.r_floor_of(bip::DofKind::Pose),
+        r.config
+            .bip
+            .dof_r_floors
+            .iter()
+            .map(|d| format!(", {}* {:e}", d.prefix, d.floor))
+            .collect::<String>(),
         r.config.bip.process_noise,
         match r.config.bip.update {
             bip::EnsembleUpdate::Perturbed => "perturbed-observation",
