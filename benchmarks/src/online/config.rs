@@ -206,8 +206,12 @@ pub const ONLINE_ARM_PAD_R_FLOOR: f64 = 1e5;
 /// Model-layout name prefixes of the arm-pad DoFs: the Group variants' arm groups and the
 /// All / MIFS variants' arm sensors (every robot sensor named `left_*` / `right_*` is on
 /// an arm; the torso's are `chest_*` / `back_*`).
-pub const ONLINE_ARM_PAD_PREFIXES: [&str; 4] =
-    ["group.left_", "group.right_", "sensor.left_", "sensor.right_"];
+pub const ONLINE_ARM_PAD_PREFIXES: [&str; 4] = [
+    "group.left_",
+    "group.right_",
+    "sensor.left_",
+    "sensor.right_",
+];
 
 /// The online filter runs bip's forward phase search ([`bip::RelocaliseConfig`], its
 /// defaults: 101 phases, 3 nats over 15 samples, jumps ≥ 0.1). Without it the ensemble
