@@ -159,10 +159,11 @@ fn robot_max(r: &online::TrialRecord) -> f64 {
 #[ignore = "fails on the system as built (contact criteria without self-deformation, hand pads \
             over the fingertips, joints on 16 x 0.01 Gaussians, online keypoint floor 3e3, \
             forward phase search, torso cap on touching arms only, over-reference lead bound, \
-            release unblocked at the hand check, quick preset, 12 of 12 demos kept): \
-            comfort_band fails — both arms touch for 1.0 s, then the contact readings over the \
-            partner's hold have medians 6 (left) and 2 (right) raw; it releases 2.11 s after \
-            the cue (session 12: 1.3 s, medians 1 / 4 raw, 2.29 s). Without the phase \
+            release unblocked at the hand check, arm pads observed with a 1e5 floor, quick \
+            preset, 12 of 12 demos kept): comfort_band fails — both arms touch for 1.0 s, then \
+            the contact readings over the partner's hold have medians 1 (left) and 2 (right) \
+            raw; it releases 2.17 s after the cue (session 13: medians 6 / 2 raw, 2.11 s; \
+            session 12: 1.3 s, medians 1 / 4 raw, 2.29 s). Without the phase \
             search it never released (duration and release failed too). The same observations \
             replayed through fresh filters without the search (benchmarks/examples/\
             replay_filter.rs --no-relocalise, seeds 1-6) end at phase 0.08-1.00: with 12 \
@@ -218,11 +219,12 @@ fn hold_and_approach_velocity(run: &TrialRun) -> (f64, f64) {
 #[ignore = "fails on the system as built (contact criteria without self-deformation, hand pads \
             over the fingertips, joints on 16 x 0.01 Gaussians, online keypoint floor 3e3, \
             forward phase search, torso cap on touching arms only, over-reference lead bound, \
-            release unblocked at the hand check, quick preset, 12 of 12 demos kept): the trial \
-            succeeds — it holds (contact medians 56 / 30 raw, both arms in contact 6.2 s) and \
-            releases 1.46 s after the partner's cue — but the phase only slows during the hold \
-            (0.084 /s vs 0.128 /s on the approach; the test asks < 25 %); the same without the \
-            phase search (session 12: 0.079 vs 0.126 /s)"]
+            release unblocked at the hand check, arm pads observed with a 1e5 floor, quick \
+            preset, 12 of 12 demos kept): the trial succeeds — it holds (contact medians 15 / 26 \
+            raw, both arms in contact 4.9 s) and releases 1.76 s after the partner's cue — but \
+            the phase only slows during the hold (0.064 /s vs 0.127 /s on the approach; the \
+            test asks < 25 %; session 13: 0.084 vs 0.128 /s); the same without the phase \
+            search (session 12: 0.079 vs 0.126 /s)"]
 fn long_hug_holds_phase_during_the_hold_and_releases_after_the_partner() {
     let run = trial(Behaviour::StandardHugLong, 0);
     let (hold, approach) = hold_and_approach_velocity(&run);

@@ -197,10 +197,12 @@ pub const ONLINE_POSE_R_FLOOR: f64 = 3e3;
 /// phase to the robot's arms. Applies to the DoFs named by [`ONLINE_ARM_PAD_PREFIXES`].
 /// Compared with `hugbench [--config C] online --data D --out O` on the nine paper-preset
 /// datasets of the session-13 sweeps (seeds 2020–2028; `[[online.bip.dof_r_floors]]`),
-/// against 1e4: 106 → 112, 83 → 89 and 76 → 79 of 198 per set of three, +1.7 per 66
-/// (standard error 1.0); 1e6 gave 111 on seeds 2020–2022; lower floors on all input
-/// forces (3e3: 91, 1e3: 80) or on the torso pads only (1e3: 98, 3e2: 91) were worse
-/// (RESULTS.md, session 14).
+/// against 1e4: 106 → 112, 83 → 89 and 76 → 79 of 198 per set of three; on three fresh
+/// datasets (`hugbench sweep --job online --param data_seed=2029,2030,2031`) 85 → 93.
+/// Over the twelve, +1.9 per 66 (standard error 0.8); the reported seed 2020 alone goes
+/// 35 → 31. 1e6 gave 111 on seeds 2020–2022; lower floors on all input forces (3e3: 91,
+/// 1e3: 80) or on the torso pads only (1e3: 98, 3e2: 91) were worse (RESULTS.md,
+/// session 14).
 pub const ONLINE_ARM_PAD_R_FLOOR: f64 = 1e5;
 
 /// Model-layout name prefixes of the arm-pad DoFs: the Group variants' arm groups and the
