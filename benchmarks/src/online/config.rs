@@ -373,3 +373,40 @@ impl OnlineConfig {
         self.criteria.validate()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bip::DofKind::InputForce;
+
+    /// The arm-pad prefixes name exactly the robot's arm sensors (those with an operator
+    /// channel) and the arm groups, in every variant's naming; the torso keeps the
+    /// protocol floor.
+    #[test]
+    fn the_arm_pad_floor_covers_the_arm_pads_and_nothing_else() {
+        let bip = OnlineConfig::default().bip;
+        let robot = robots::RobotModel::builtin().expect("built-in robot");
+        for s in robot.sensors() {
+            let want = if s.channel.is_some() {
+                ONLINE_ARM_PAD_R_FLOOR
+            } else {
+                crate::offline::HUG_R_FLOOR
+            };
+            let name = format!("sensor.{}", s.name);
+            assert_eq!(bip.r_floor_for(&name, InputForce), want, "{name}");
+        }
+        for (k, g) in robot.groups().iter().enumerate() {
+            let name = format!("group.{g}");
+            let arm = robot
+                .sensors()
+                .iter()
+                .any(|s| s.group == k && s.channel.is_some());
+            let want = if arm {
+                ONLINE_ARM_PAD_R_FLOOR
+            } else {
+                crate::offline::HUG_R_FLOOR
+            };
+            assert_eq!(bip.r_floor_for(&name, InputForce), want, "{name}");
+        }
+    }
+}
