@@ -161,6 +161,35 @@ pub struct DofFloor {
     pub floor: f64,
 }
 
+/// The phase velocity a warped demo's member starts with (see [`OnsetAlignment`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum OnsetVelocity {
+    /// The pace of the demo's warped approach, `phase` / onset sample: members then agree
+    /// on when the squeeze comes in real time, however long they hold.
+    #[default]
+    Approach,
+    /// 1 / (T − 1), as without the warp.
+    Mean,
+}
+
+/// Time-warps every demonstration before the fit so that its force onset (the first
+/// sample at which any operator-force DoF reaches `threshold`) lies at `phase`: the
+/// samples before it are stretched or squeezed linearly onto [0, `phase`], the rest onto
+/// [`phase`, 1]. A demo whose onset is its first or last sample, or that never reaches
+/// the threshold, is left as it is. Off by default (the paper's linear phase).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OnsetAlignment {
+    /// Phase of the force onset in every warped demo, in (0, 1).
+    pub phase: f64,
+    /// Operator-force level (raw) that marks the onset.
+    pub threshold: f64,
+    /// Phase velocity of the warped demos' members.
+    #[serde(default)]
+    pub velocity: OnsetVelocity,
+}
+
 /// Everything `fit` needs. Units: phase is dimensionless in [0, 1]; phase velocity is phase
 /// per sample; R and its floor are in the DoF's own squared units.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -202,6 +231,8 @@ pub struct BipConfig {
     /// Per-name floors overriding both for the DoFs whose name matches; the first
     /// matching prefix wins.
     pub dof_r_floors: Vec<DofFloor>,
+    /// Align the demos' force onsets in phase before the fit; `None` = off.
+    pub onset_alignment: Option<OnsetAlignment>,
     /// Ensemble size cap; with fewer than the demos a seeded subset is used. `None` = all.
     pub ensemble_size: Option<usize>,
     /// Master seed (ensemble subset, filter perturbations).
@@ -227,6 +258,7 @@ impl Default for BipConfig {
             r_floor: 1e-4,
             kind_r_floors: Vec::new(),
             dof_r_floors: Vec::new(),
+            onset_alignment: None,
             ensemble_size: None,
             seed: 0,
         }
@@ -330,6 +362,15 @@ impl BipConfig {
                 ));
             }
             positive(&format!("dof_r_floors[{i}].floor"), df.floor)?;
+        }
+        if let Some(a) = &self.onset_alignment {
+            if !(a.phase.is_finite() && a.phase > 0.0 && a.phase < 1.0) {
+                return Err(config_err(
+                    "onset_alignment.phase",
+                    format!("must be in (0, 1), got {}", a.phase),
+                ));
+            }
+            positive("onset_alignment.threshold", a.threshold)?;
         }
         if let Some(e) = self.ensemble_size
             && e < 2

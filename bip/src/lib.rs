@@ -17,6 +17,10 @@
 //! 4. the initial ensemble x_j = [0, 1/(T_j − 1), w_j], one member per demo (or a seeded
 //!    subset of [`BipConfig::ensemble_size`]).
 //!
+//! Optionally ([`BipConfig::onset_alignment`], off by default) each demo is first
+//! time-warped so that its force onset lies at one common phase ([`warp`]), and its member
+//! starts at the pace of its warped approach.
+//!
 //! [`Variant`] gives the paper's four presets (All, MIFS, Group, Group + OLS).
 //!
 //! **Filtering.** [`Model::filter`] starts a [`Filter`]; [`Filter::update`] takes one *raw*
@@ -69,11 +73,12 @@ pub mod layout;
 pub mod mi;
 pub mod model;
 pub mod ols;
+pub mod warp;
 
 pub use basis::GaussianBasis;
 pub use config::{
     BipConfig, DofFloor, EnsembleUpdate, Features, KindBasis, KindFloor, MifsConfig, OlsConfig,
-    RelocaliseConfig, Variant,
+    OnsetAlignment, OnsetVelocity, RelocaliseConfig, Variant,
 };
 pub use dataset::{Dataset, fill_gaps};
 pub use error::{Error, Result};

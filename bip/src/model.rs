@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::basis::GaussianBasis;
-use crate::config::{BipConfig, Features};
+use crate::config::{BipConfig, Features, OnsetVelocity};
 use crate::dataset::Dataset;
 use crate::error::{Error, Result, config_err, data_err};
 use crate::filter::Filter;
@@ -16,6 +16,7 @@ use crate::group::{Column, FeatureMap};
 use crate::layout::{DofKind, DofLayout, Role};
 use crate::mi::{MifsParams, default_bins, first_pc_scores, mifs_select};
 use crate::ols::select_centres;
+use crate::warp;
 
 /// Version of the model file format written by [`Model::save`].
 pub const FORMAT_VERSION: u32 = 1;
@@ -110,6 +111,7 @@ impl BipConfig {
             .iter()
             .map(|d| features.apply(d))
             .collect::<Result<_>>()?;
+        let (demos, velocities) = self.align_onsets(demos, &layout);
 
         let mut bases = vec![uniform];
         let mut dof_basis = vec![0; layout.len()];
@@ -169,7 +171,7 @@ impl BipConfig {
             let slot = members.iter().position(|&m| m == j);
             if let Some(s) = slot {
                 ensemble[(0, s)] = 0.0;
-                ensemble[(1, s)] = 1.0 / (demo.nrows() - 1) as f64;
+                ensemble[(1, s)] = velocities[j];
             }
             for (b, basis) in bases.iter().enumerate() {
                 let cols: Vec<usize> = (0..layout.len()).filter(|&d| dof_basis[d] == b).collect();
@@ -218,6 +220,38 @@ impl BipConfig {
                 ols,
             },
         })
+    }
+
+    /// The demos, warped by `onset_alignment` when it is set, and each demo's member
+    /// phase velocity (phase per sample).
+    fn align_onsets(
+        &self,
+        demos: Vec<DMatrix<f64>>,
+        layout: &DofLayout,
+    ) -> (Vec<DMatrix<f64>>, Vec<f64>) {
+        let mean = |d: &DMatrix<f64>| 1.0 / (d.nrows() - 1) as f64;
+        let Some(a) = &self.onset_alignment else {
+            let v = demos.iter().map(mean).collect();
+            return (demos, v);
+        };
+        let force = layout.indices_of_kind(DofKind::OperatorForce);
+        demos
+            .into_iter()
+            .map(|d| match warp::onset_row(&d, &force, a.threshold) {
+                Some(k) => {
+                    let r = warp::target_row(d.nrows(), a.phase);
+                    let v = match a.velocity {
+                        OnsetVelocity::Approach => r as f64 / ((d.nrows() - 1) as f64 * k as f64),
+                        OnsetVelocity::Mean => mean(&d),
+                    };
+                    (warp::warp(&d, k, r), v)
+                }
+                None => {
+                    let v = mean(&d);
+                    (d, v)
+                }
+            })
+            .unzip()
     }
 
     /// All demos, or a seeded subset of `ensemble_size` of them (sorted).

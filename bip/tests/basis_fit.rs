@@ -1,7 +1,10 @@
 //! Basis fit oracles: exact recovery, residual variance of least squares, R = MSE + floor,
 //! gap filling.
 
-use bip::{BipConfig, Dataset, DofFloor, DofKind, DofLayout, GaussianBasis, KindFloor, fill_gaps};
+use bip::{
+    BipConfig, Dataset, DofFloor, DofKind, DofLayout, GaussianBasis, KindFloor, OnsetAlignment,
+    OnsetVelocity, fill_gaps,
+};
 use nalgebra::DMatrix;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -171,4 +174,96 @@ fn fill_gaps_interpolates_and_holds_ends() {
     );
     let mut all_nan = DMatrix::from_element(3, 1, nan);
     assert!(fill_gaps(&mut all_nan).is_err());
+}
+
+/// Three demos whose squeeze starts at the same sample (30) but which last 60, 80 and 100
+/// samples, so the onset falls at phase 0.51, 0.38 and 0.30; a fourth never squeezes.
+fn onset_demos() -> Dataset {
+    let layout = DofLayout::new(
+        vec!["approach".into(), "squeeze".into()],
+        vec![DofKind::Pose, DofKind::OperatorForce],
+    )
+    .unwrap();
+    let demo = |t: usize, onset: usize| {
+        DMatrix::from_fn(t, 2, |i, c| match c {
+            0 => (i.min(30) as f64) / 30.0,
+            _ => 10.0 * f64::from(u8::from(i >= onset)),
+        })
+    };
+    Dataset::new(
+        layout,
+        vec![demo(60, 30), demo(80, 30), demo(100, 30), demo(70, 70)],
+    )
+    .unwrap()
+}
+
+#[test]
+fn onset_alignment_puts_every_squeeze_at_one_phase() {
+    let data = onset_demos();
+    let sharp = BipConfig {
+        basis_count: 25,
+        basis_variance: 0.002,
+        ..BipConfig::default()
+    };
+    let aligned = BipConfig {
+        onset_alignment: Some(OnsetAlignment {
+            phase: 0.4,
+            threshold: 5.0,
+            velocity: OnsetVelocity::Approach,
+        }),
+        ..sharp.clone()
+    };
+    // The ensemble-mean squeeze just before and after phase 0.4, of the three squeezing
+    // demos (the fourth is the same zero in both fits).
+    let around = |cfg: &BipConfig| {
+        let m = cfg.fit(&data).unwrap();
+        let f = m.filter();
+        let at = |p: f64| f.predict(p)[1] * 4.0 / 3.0;
+        (m, at(0.32), at(0.48))
+    };
+    let (plain, before, after) = around(&sharp);
+    assert!(before > 2.0 && after < 8.0, "unaligned: {before}, {after}");
+    let (m, before, after) = around(&aligned);
+    assert!(before < 1.0 && after > 9.0, "aligned: {before}, {after}");
+
+    // Warped members start at the pace of their approach (phase 0.4 at sample 30); the
+    // demo that never squeezes keeps 1 / (T − 1), as in the plain fit.
+    let v = m.initial_ensemble().row(1).clone_owned();
+    for (j, t) in [60usize, 80, 100].into_iter().enumerate() {
+        let r = (0.4 * (t - 1) as f64).round();
+        assert!(
+            (v[j] - r / ((t - 1) as f64 * 30.0)).abs() < 1e-12,
+            "member {j}"
+        );
+    }
+    assert_eq!(v[3], 1.0 / 69.0);
+    assert_eq!(plain.initial_ensemble()[(1, 0)], 1.0 / 59.0);
+    let mean = BipConfig {
+        onset_alignment: Some(OnsetAlignment {
+            velocity: OnsetVelocity::Mean,
+            ..aligned.onset_alignment.unwrap()
+        }),
+        ..sharp
+    };
+    assert_eq!(
+        mean.fit(&data).unwrap().initial_ensemble()[(1, 0)],
+        1.0 / 59.0
+    );
+
+    for (phase, threshold, field) in [
+        (1.0, 5.0, "onset_alignment.phase"),
+        (f64::NAN, 5.0, "onset_alignment.phase"),
+        (0.4, 0.0, "onset_alignment.threshold"),
+    ] {
+        let c = BipConfig {
+            onset_alignment: Some(OnsetAlignment {
+                phase,
+                threshold,
+                velocity: OnsetVelocity::Approach,
+            }),
+            ..BipConfig::default()
+        };
+        let e = c.validate().unwrap_err().to_string();
+        assert!(e.contains(field), "{e}");
+    }
 }

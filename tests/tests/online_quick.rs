@@ -372,6 +372,14 @@ fn the_report_names_the_filter_settings_of_the_model_that_ran() {
     let md = |r| online::online_markdown(r, "");
     assert!(md(&with).contains("forward phase search"));
     assert!(!md(&without).contains("forward phase search"));
+    assert!(!md(&with).contains("time-warped"));
+    let mut aligned = with.clone();
+    aligned.config.bip.onset_alignment = Some(bip::OnsetAlignment {
+        phase: 0.45,
+        threshold: 5.0,
+        velocity: bip::OnsetVelocity::Approach,
+    });
+    assert!(md(&aligned).contains("force onset (operator force ≥ 5 raw) at phase 0.45"));
 }
 
 /// online.json without its `timings` block (the only wall-clock fields).

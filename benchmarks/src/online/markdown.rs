@@ -91,7 +91,12 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
             } else {
                 String::new()
             }
-        },
+        } + &r.config.bip.onset_alignment.map_or_else(String::new, |a| {
+            format!(
+                ", demos time-warped to a force onset (operator force ≥ {} raw) at phase {} ({:?} velocity)",
+                a.threshold, a.phase, a.velocity
+            )
+        }),
         r.lookahead,
         r.seed
     );
