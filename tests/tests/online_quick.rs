@@ -379,7 +379,10 @@ fn the_report_names_the_filter_settings_of_the_model_that_ran() {
         threshold: 5.0,
         velocity: bip::OnsetVelocity::Approach,
     });
-    assert!(md(&aligned).contains("force onset (operator force ≥ 5 raw) at phase 0.45"));
+    assert!(
+        md(&aligned)
+            .contains("force onset (operator force ≥ 5 raw) at phase 0.45 (approach velocity)")
+    );
 }
 
 /// online.json without its `timings` block (the only wall-clock fields).

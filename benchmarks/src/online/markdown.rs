@@ -93,8 +93,13 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
             }
         } + &r.config.bip.onset_alignment.map_or_else(String::new, |a| {
             format!(
-                ", demos time-warped to a force onset (operator force ≥ {} raw) at phase {} ({:?} velocity)",
-                a.threshold, a.phase, a.velocity
+                ", demos time-warped to a force onset (operator force ≥ {} raw) at phase {} ({} velocity)",
+                a.threshold,
+                a.phase,
+                match a.velocity {
+                    bip::OnsetVelocity::Approach => "approach",
+                    bip::OnsetVelocity::Mean => "mean",
+                }
             )
         }),
         r.lookahead,
