@@ -107,6 +107,13 @@ pub struct RetargetConfig {
     /// closed embrace stayed frozen after the partner had left. Off: the old
     /// behaviour.
     pub hand_hold_in_offsets: bool,
+    /// When a step would bring the hands closer than the minimum, first remove only
+    /// the part of it that closes their gap (the step minus its component along the
+    /// gradient of the hand distance in joint space, linearised at the previous
+    /// targets) and keep the rest, so the elbows and wrists can still wrap a slim
+    /// partner whose back the hands already meet behind; the shortening below applies
+    /// only if that still violates. Off by default: the whole step is shortened.
+    pub hand_step_projection: bool,
     /// Vertical embrace axis (x, y in the torso/world frame, m): where the partner's
     /// torso is expected. Before contact, each channel presses with its pads that
     /// face this axis (pads tile each link all around, so "inward" needs a target).
@@ -139,6 +146,7 @@ impl Default for RetargetConfig {
             approach_towards_axis: false,
             hand_row_on_targets: false,
             hand_hold_in_offsets: true,
+            hand_step_projection: false,
         }
     }
 }

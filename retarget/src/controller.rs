@@ -353,6 +353,36 @@ impl Retargeter {
         ))
     }
 
+    /// `targets` with the part of their step from `prev` that closes the hands' gap
+    /// removed: the step minus its component along the gap's joint-space gradient
+    /// (finite differences at `prev`), within the joint limits.
+    fn project_hand_step(
+        &self,
+        q: &[f64],
+        prev: &[f64; COMMANDED],
+        targets: &[f64; COMMANDED],
+        dt: f64,
+    ) -> Result<[f64; COMMANDED]> {
+        const EPS: f64 = 1e-5;
+        let d0 = self.hand_distance(&self.with_targets(q, prev))?;
+        let mut g = [0.0; COMMANDED];
+        for (k, gk) in g.iter_mut().enumerate() {
+            let mut t = *prev;
+            t[k] += EPS;
+            *gk = (self.hand_distance(&self.with_targets(q, &t))? - d0) / EPS;
+        }
+        let step: [f64; COMMANDED] = std::array::from_fn(|k| targets[k] - prev[k]);
+        let closing: f64 = g.iter().zip(&step).map(|(a, b)| a * b).sum();
+        let g2: f64 = g.iter().map(|a| a * a).sum();
+        if closing >= 0.0 || g2 < 1e-12 {
+            return Ok(*targets);
+        }
+        Ok(std::array::from_fn(|k| {
+            let v = prev[k] + step[k] - closing / g2 * g[k];
+            self.limits.clamp(k, v, prev[k], dt)
+        }))
+    }
+
     /// `q` with the commanded dofs replaced by `targets`.
     fn with_targets(&self, q: &[f64], targets: &[f64; COMMANDED]) -> Vec<f64> {
         let mut full = q.to_vec();
@@ -833,6 +863,19 @@ impl Retargeter {
             }
         }
         let mut dropped = [false; 2];
+        if cfg.hand_step_projection && violates(distance) {
+            let projected = self.project_hand_step(&input.q, &prev, &targets, dt)?;
+            let d = self.hand_distance(&self.with_targets(&input.q, &projected))?;
+            if !violates(d) {
+                for k in 0..COMMANDED {
+                    targets[k] = projected[k];
+                    if cfg.hand_hold_in_offsets {
+                        hold[k] = targets[k] - input.reference_q[k] - new_offset[k];
+                    }
+                }
+                distance = d;
+            }
+        }
         if violates(distance) {
             let mut approaching = [false; 2];
             for (arm, a) in approaching.iter_mut().enumerate() {

@@ -802,3 +802,38 @@ fn hand_hold_unwinds_once_the_reference_stops_closing_the_hands() {
     assert!(gap_end < 1e-9, "held-back part left: {gap_end} rad");
     assert_eq!(ctl.offsets(), [0.0; 12]);
 }
+
+#[test]
+fn hand_step_projection_keeps_the_hands_apart_and_follows_more_of_the_close() {
+    // The reference closes onto joined hands. Shortening the whole step stops every
+    // joint at the hand check; removing only the part that closes the hands' gap lets
+    // the arms go on wrapping (shoulder j1 and elbow j4 towards the reference), the
+    // upper-arm and forearm rotations taking up the hands' separation, with the hands
+    // kept as far apart. Measured: j1 / j4 of the left arm end at −1.09 / −0.38 rad
+    // with the whole step shortened, −1.48 / −0.80 with the projection (reference
+    // −1.45 / −0.90).
+    let model = model();
+    let r_closed = commanded_of(&model, &both_arms(&model, JOINED_EMBRACE_LEFT));
+    let wrap_left_behind = |projection: bool| {
+        let cfg = RetargetConfig {
+            hand_step_projection: projection,
+            ..RetargetConfig::default()
+        };
+        let (_, inp, _, min_clearance) = close_onto_joined_hands(&model, cfg);
+        assert!(
+            min_clearance >= RetargetConfig::default().min_hand_distance_m - 1e-9,
+            "projection {projection}: clearance {min_clearance}"
+        );
+        let q = commanded_of(&model, &inp.q);
+        // Shoulder j1 and elbow j4 of both arms.
+        [0, 3, 6, 9]
+            .iter()
+            .map(|&k| (q[k] - r_closed[k]).abs())
+            .sum::<f64>()
+    };
+    let (whole, projected) = (wrap_left_behind(false), wrap_left_behind(true));
+    println!(
+        "j1 + j4 left behind the closed reference: whole step {whole:.3}, projected {projected:.3} rad"
+    );
+    assert!(projected < 0.5 * whole, "{projected} vs {whole}");
+}

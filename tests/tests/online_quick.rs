@@ -373,6 +373,10 @@ fn the_report_names_the_filter_settings_of_the_model_that_ran() {
     assert!(md(&with).contains("forward phase search"));
     assert!(!md(&without).contains("forward phase search"));
     assert!(!md(&with).contains("time-warped"));
+    assert!(md(&with).contains("removes only the part of a step that closes the hands' gap"));
+    let mut whole_step = with.clone();
+    whole_step.config.hand_step_projection = false;
+    assert!(!md(&whole_step).contains("closes the hands' gap"));
     let mut aligned = with.clone();
     aligned.config.bip.onset_alignment = Some(bip::OnsetAlignment {
         phase: 0.45,

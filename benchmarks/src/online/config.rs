@@ -225,6 +225,19 @@ pub const ONLINE_ARM_PAD_PREFIXES: [&str; 4] = [
 /// 75 → 57 over the six.
 pub const ONLINE_RELOCALISE: bool = true;
 
+/// The online robot's retargeter removes only the part of a step that closes the hands'
+/// gap at the hand check (`retarget::RetargetConfig::hand_step_projection`) instead of
+/// shortening the whole step; the demonstrations keep the retargeter they were recorded
+/// with. Traced in the seed-2020 trial 9 (seen partner, short hug): the hands' capsules
+/// met behind the slim partner's back at the 2 cm minimum, the whole step was dropped
+/// and both arms stood still at half closure for 1 s with 14–26 raw asked and 1 raw
+/// read; with the projection the elbows go on wrapping (medians 34 / 23 raw, contact
+/// 0.40 s after the squeeze instead of 1.87 s). Compared with `hugbench [--config C]
+/// online --data D --out O` on the paper-preset datasets of seeds 2020–2025
+/// (`[online] hand_step_projection = false` for the old robot): 112 → 125 and 89 → 94
+/// of 198 (per dataset +5, +2, +6, +4, +4, −3); see RESULTS.md, session 15.
+pub const ONLINE_HAND_STEP_PROJECTION: bool = true;
+
 /// Everything `online` needs besides the dataset, the partners and the master seed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -258,6 +271,10 @@ pub struct OnlineConfig {
     /// the settings the dataset was generated with (its preset's), so the partner
     /// starts where it did in training.
     pub episode: Option<sim::episode::EpisodeConfig>,
+    /// The online robot's hand check removes only the gap-closing part of a step
+    /// ([`ONLINE_HAND_STEP_PROJECTION`]); it overrides `episode.retarget`'s
+    /// `hand_step_projection`, so one key switches it.
+    pub hand_step_projection: bool,
     /// Hard limit on a trial's length (s): a robot that never lets go is cut here.
     pub max_duration_s: f64,
     /// Time recorded after both the partner and the controller are done (s).
@@ -313,6 +330,7 @@ impl Default for OnlineConfig {
             repeats: 1,
             finish_phase: 0.97,
             episode: None,
+            hand_step_projection: ONLINE_HAND_STEP_PROJECTION,
             max_duration_s: 30.0,
             tail_s: 1.0,
             criteria: CriteriaConfig::default(),

@@ -62,7 +62,7 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
         "Model: {} trained on {} demonstrations of {} (state dimension {}, {} ensemble members, \
          measurement-noise floor {:e}, keypoints {:e}{}, filter process noise {:e}, {} update{}), phase look-ahead {:.2}, master seed {}. \
          No teleoperator: the model's 12 reference joints and 8 reference channel forces go through the \
-         retargeting controller at 30 Hz.\n",
+         retargeting controller at 30 Hz{}.\n",
         r.model.variant,
         r.model.demos,
         r.model.trained_on.join(", "),
@@ -103,7 +103,12 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
             )
         }),
         r.lookahead,
-        r.seed
+        r.seed,
+        if r.config.hand_step_projection {
+            " (at the hand check it removes only the part of a step that closes the hands' gap)"
+        } else {
+            ""
+        }
     );
     if r.config.controller == "operator" {
         let _ = writeln!(

@@ -85,6 +85,7 @@ pub fn episode_config(cfg: &OnlineConfig, data: &Dataset) -> Result<EpisodeConfi
             }
         }
     };
+    ep.retarget.hand_step_projection = cfg.hand_step_projection;
     ep.max_duration_s = cfg.max_duration_s;
     ep.tail_s = cfg.tail_s;
     ep.record_frames = cfg.record;
