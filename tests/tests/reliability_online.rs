@@ -225,9 +225,11 @@ fn faults_keep_the_filter_finite() {
 #[ignore = "known failure (hand pads over the fingertips, operator with the steady-press \
             release cue, joints on 16 x 0.01 Gaussians, online keypoint floor 3e3, process noise \
             1e-7, forward phase search, torso cap on touching arms only, over-reference lead \
-            bound, release unblocked at the hand check, arm pads observed with a 1e5 floor): the \
-            robot applies 222 raw under the combined fault; 114-173 under the others (161 with \
-            no fault). Session 13: 208 under the combined fault, 129-173 under the others (149 \
+            bound, release unblocked at the hand check, arm pads observed with a 1e5 floor, \
+            online hand check removing only the gap-closing part of a step): the robot applies \
+            255 raw under dead_left_hand, 222 under the combined fault and 214 under \
+            occlusion_3s; 111-168 under the others (155 with no fault). Session 14: 222 under \
+            the combined fault, 114-173 under the others (161 with no fault). Session 13: 208 under the combined fault, 129-173 under the others (149 \
             with no fault). Before session 13: \
             210 under the combined fault, 75-188 under the others. With the torso cap on every \
             arm (before session 12): 216 under occlusion_3s and 205 under the combined fault. \
