@@ -235,7 +235,9 @@ pub const ONLINE_RELOCALISE: bool = true;
 /// 0.40 s after the squeeze instead of 1.87 s). Compared with `hugbench [--config C]
 /// online --data D --out O` on the paper-preset datasets of seeds 2020–2025
 /// (`[online] hand_step_projection = false` for the old robot): 112 → 125 and 89 → 94
-/// of 198 (per dataset +5, +2, +6, +4, +4, −3); see RESULTS.md, session 15.
+/// of 198 (per dataset +5, +2, +6, +4, +4, −3), and on three fresh datasets (seeds
+/// 2026–2028) 79 → 94; trials failing `safety` over the nine 98 → 88, release failures
+/// up. See RESULTS.md, session 15.
 pub const ONLINE_HAND_STEP_PROJECTION: bool = true;
 
 /// Everything `online` needs besides the dataset, the partners and the master seed.
