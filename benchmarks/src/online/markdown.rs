@@ -60,7 +60,7 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
     let _ = writeln!(
         o,
         "Model: {} trained on {} demonstrations of {} (state dimension {}, {} ensemble members, \
-         measurement-noise floor {:e}, keypoints {:e}{}, filter process noise {:e}, {} update{}), phase look-ahead {:.2}, master seed {}. \
+         measurement-noise floor {:e}, keypoints {:e}{}, filter process noise {:e}, {} update{}{}), phase look-ahead {:.2}, master seed {}. \
          No teleoperator: the model's 12 reference joints and 8 reference channel forces go through the \
          retargeting controller at 30 Hz{}.\n",
         r.model.variant,
@@ -91,7 +91,8 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
             } else {
                 String::new()
             }
-        } + &r.config.bip.onset_alignment.map_or_else(String::new, |a| {
+        },
+        r.config.bip.onset_alignment.map_or_else(String::new, |a| {
             format!(
                 ", demos time-warped to a force onset (operator force ≥ {} raw) at phase {} ({} velocity)",
                 a.threshold,
