@@ -43,6 +43,12 @@ fn main() -> Result<(), Box<dyn Error>> {
         Err(_) => RetargetConfig::default(),
     };
     let mut rt = Retargeter::new(&model, config)?;
+    // `RETARGET_ARM=right` prints the right arm (default: left).
+    let a = match std::env::var("RETARGET_ARM").as_deref() {
+        Ok("right") => 1,
+        _ => 0,
+    };
+    let (c4, c6) = (4 * a, 6 * a);
     for (k, (row, frame)) in lines.zip(&frames).enumerate() {
         let v: Vec<f64> = row
             .split(',')
@@ -72,22 +78,24 @@ fn main() -> Result<(), Box<dyn Error>> {
                 .collect::<Vec<_>>()
                 .join(" ")
         };
-        let lead: Vec<f64> = (0..6).map(|j| out.targets[j] - q[dofs[j]]).collect();
-        let rec: Vec<f64> = (0..6).map(|j| out.targets[j] - recorded[j]).collect();
-        let refl: Vec<f64> = (0..6).map(|j| input.reference_q[j] - q[dofs[j]]).collect();
+        let lead: Vec<f64> = (c6..c6 + 6).map(|j| out.targets[j] - q[dofs[j]]).collect();
+        let rec: Vec<f64> = (c6..c6 + 6).map(|j| out.targets[j] - recorded[j]).collect();
+        let refl: Vec<f64> = (c6..c6 + 6)
+            .map(|j| input.reference_q[j] - q[dofs[j]])
+            .collect();
         println!(
             "{t:5.2} {:?} cap {} F {:?} ref {:?}\n   lead {}\n   ref-q {}\n   off {}\n   force {}\n   vs rec {}",
-            out.mode[0],
+            out.mode[a],
             out.capped,
-            &out.channel_force[..4],
-            input.reference_force[..4]
+            &out.channel_force[c4..c4 + 4],
+            input.reference_force[c4..c4 + 4]
                 .iter()
                 .map(|x| x.round())
                 .collect::<Vec<_>>(),
             fmt(&lead),
             fmt(&refl),
-            fmt(&off[..6]),
-            fmt(&fo[..6]),
+            fmt(&off[c6..c6 + 6]),
+            fmt(&fo[c6..c6 + 6]),
             fmt(&rec)
         );
     }

@@ -114,6 +114,17 @@ pub struct RetargetConfig {
     /// partner whose back the hands already meet behind; the shortening below applies
     /// only if that still violates. Off by default: the whole step is shortened.
     pub hand_step_projection: bool,
+    /// While the motor-lead bound holds an arm (over the cap: `cap_motor_lead_rad`;
+    /// a channel over `over_reference_lead_raw`: `max_motor_lead_rad`), its targets
+    /// are brought within that lead of the measured joints even when this is more
+    /// than one rate-limited step from the previous targets. A target moved towards
+    /// the measured angle commands no motion: it stops the motors resisting a
+    /// partner who back-drives the arm faster than the rate limit lets the targets
+    /// follow (the lead then grows past the bound and the pad is pinched at full
+    /// torque). Position limits still apply; the step is taken back if it brings
+    /// the hands closer than the minimum. Off by default: every target step is rate
+    /// limited.
+    pub yield_beyond_rate_limit: bool,
     /// Vertical embrace axis (x, y in the torso/world frame, m): where the partner's
     /// torso is expected. Before contact, each channel presses with its pads that
     /// face this axis (pads tile each link all around, so "inward" needs a target).
@@ -147,6 +158,7 @@ impl Default for RetargetConfig {
             hand_row_on_targets: false,
             hand_hold_in_offsets: true,
             hand_step_projection: false,
+            yield_beyond_rate_limit: false,
         }
     }
 }

@@ -543,6 +543,8 @@ impl Retargeter {
         let mut rows = [TaskMatrix::zeros(), TaskMatrix::zeros()];
         let mut wanted = [[0.0f64; 4]; 2];
         let mut mode = [Mode::FollowMotion; 2];
+        // Per commanded joint: the motor-lead bound that holds it this tick, if any.
+        let mut lead_bound: [Option<f64>; COMMANDED] = [None; COMMANDED];
 
         for (arm, side) in [Side::Left, Side::Right].into_iter().enumerate() {
             let dofs = self.model.arm_dofs(side);
@@ -802,6 +804,7 @@ impl Retargeter {
                     over_reference.then_some(cfg.max_motor_lead_rad[j])
                 };
                 if let Some(lead) = lead {
+                    lead_bound[k] = Some(lead);
                     let qm = input.q[self.commanded[k]];
                     let t = input.reference_q[k] + next + decayed[k];
                     next += t.clamp(qm - lead, qm + lead) - t;
@@ -920,6 +923,30 @@ impl Retargeter {
                     // (also the hand row's push apart) is the same violating one,
                     // frozen.
                     hold[k] = targets[k] - input.reference_q[k] - new_offset[k];
+                }
+            }
+        }
+
+        // Yield: the bound arms' targets come to within their lead of the measured
+        // joints, past the rate limit if need be (only towards the measured angle),
+        // unless that brings the hands closer than allowed.
+        if cfg.yield_beyond_rate_limit && lead_bound.iter().any(Option::is_some) {
+            let mut yielded = targets;
+            for (k, bound) in lead_bound.iter().enumerate() {
+                if let Some(lead) = *bound {
+                    let qm = input.q[self.commanded[k]];
+                    let t = targets[k].max(qm - lead).min(qm + lead);
+                    yielded[k] = self.limits.clamp_position(k, t);
+                }
+            }
+            if yielded != targets {
+                let d = self.hand_distance(&self.with_targets(&input.q, &yielded))?;
+                if !violates(d) {
+                    for k in 0..COMMANDED {
+                        new_offset[k] += yielded[k] - targets[k];
+                    }
+                    targets = yielded;
+                    distance = d;
                 }
             }
         }

@@ -452,6 +452,51 @@ fn an_arm_over_its_reference_force_holds_its_targets_near_the_measured_joints() 
 }
 
 #[test]
+fn a_back_driven_arm_over_its_reference_yields_past_the_rate_limit() {
+    // The partner drives the left arm's joints 0.2 rad in one tick, over five rate
+    // steps, while its hand reads far over the reference. Rate limited, the targets
+    // trail the measured joints by more than the motor lead (the motors push back at
+    // full torque); with the yield they come to within the lead of them.
+    let model = model();
+    let hand_left = model.channel_sensors(robots::Channel::ALL[0])[0];
+    let q0 = model.rest_q();
+    let left = model.arm_dofs(Side::Left);
+    let mut pushed = q0.clone();
+    for &d in &left[..6] {
+        pushed[d] += 0.2;
+    }
+    let run = |yield_on: bool| {
+        let cfg = RetargetConfig {
+            yield_beyond_rate_limit: yield_on,
+            ..RetargetConfig::default()
+        };
+        let lead = cfg.max_motor_lead_rad;
+        let mut ctl = Retargeter::new(&model, cfg).expect("ctl");
+        let mut inp = input(&model, &q0);
+        inp.reference_force = [30.0; 8];
+        inp.measured[hand_left] = 120.0;
+        ctl.tick(&inp).expect("tick");
+        inp.q = pushed.clone();
+        let out = ctl.tick(&inp).expect("tick");
+        let measured = commanded_of(&model, &pushed);
+        let largest_lead = (0..6)
+            .map(|j| (out.targets[j] - measured[j]).abs() - lead[j])
+            .fold(f64::NEG_INFINITY, f64::max);
+        // The right arm (no channel over its reference) is never moved past a step.
+        let step = ctl.config().velocity_fraction
+            * model.limits(model.arm_dofs(Side::Right)[0]).velocity
+            / 30.0;
+        assert!((out.targets[6] - measured[6]).abs() <= step + 1e-12);
+        largest_lead
+    };
+    let (off, on) = (run(false), run(true));
+    println!("lead beyond the bound: rate limited {off:.3} rad, yielding {on:.3} rad");
+    assert!(off > 0.05, "rate limited: {off}");
+    assert!(on <= 1e-12, "yielding: {on}");
+    assert!(!RetargetConfig::default().yield_beyond_rate_limit);
+}
+
+#[test]
 fn above_reference_backs_off_and_release_returns_to_reference() {
     let model = model();
     let cfg = RetargetConfig::default();
