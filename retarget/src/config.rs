@@ -123,7 +123,12 @@ pub struct RetargetConfig {
     /// follow (the lead then grows past the bound and the pad is pinched at full
     /// torque). Position limits still apply; the step is taken back if it brings
     /// the hands closer than the minimum. Off by default: every target step is rate
-    /// limited.
+    /// limited. Measured online (`[online.episode.retarget]`, motor damping 1.0, nine
+    /// paper datasets, RESULTS.md session 16): 313 → 322 of 594 (mean +1.0 per 66,
+    /// standard error 0.9), trials failing `safety` 88 → 84: the motors' damping
+    /// still resists the back-driven joints, which the online robot's lower damping
+    /// (`benchmarks::online::ONLINE_KD_PER_TORQUE`) relieves instead; so it is not the
+    /// default.
     pub yield_beyond_rate_limit: bool,
     /// Vertical embrace axis (x, y in the torso/world frame, m): where the partner's
     /// torso is expected. Before contact, each channel presses with its pads that

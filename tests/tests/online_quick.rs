@@ -213,12 +213,12 @@ fn hold_and_approach_velocity(run: &TrialRun) -> (f64, f64) {
             over the fingertips, joints on 16 x 0.01 Gaussians, online keypoint floor 3e3, \
             forward phase search, torso cap on touching arms only, over-reference lead bound, \
             release unblocked at the hand check, arm pads observed with a 1e5 floor, online \
-            hand check removing only the gap-closing part of a step, quick preset, 12 of 12 \
-            demos kept): the trial succeeds — it holds (contact medians 17 / 26 raw, both arms \
-            in contact 5.5 s) and releases 1.46 s after the partner's cue — but the phase only \
-            slows during the hold (0.070 /s vs 0.128 /s on the approach; the test asks < 25 %; \
-            session 14: 0.064 vs 0.127 /s, session 13: 0.084 vs 0.128 /s); the same without \
-            the phase search (session 12: 0.079 vs 0.126 /s)"]
+            hand check removing only the gap-closing part of a step, online motor damping 0.3, \
+            quick preset, 12 of 12 demos kept): the trial succeeds — it holds (contact medians \
+            16 / 31 raw, both arms in contact 5.3 s) and releases 1.78 s after the partner's \
+            cue — but the phase only slows during the hold (0.060 /s vs 0.128 /s on the \
+            approach; the test asks < 25 %; session 15: 0.070 vs 0.128 /s, session 14: 0.064 \
+            vs 0.127 /s); the same without the phase search (session 12: 0.079 vs 0.126 /s)"]
 fn long_hug_holds_phase_during_the_hold_and_releases_after_the_partner() {
     let run = trial(Behaviour::StandardHugLong, 0);
     let (hold, approach) = hold_and_approach_velocity(&run);
@@ -246,12 +246,6 @@ fn long_hug_holds_phase_during_the_hold_and_releases_after_the_partner() {
 /// own forearm on the chest while it holds; `safety` leaves that press out (see
 /// `online::criteria`).
 #[test]
-#[ignore = "fails on the system as built (online hand check removing only the gap-closing part \
-            of a step, quick preset): in trial 1 (short hug) the robot applies 218 raw on \
-            left_forearm_distal_0, pressed against the partner's right upper arm, over the \
-            200-raw cap; trial 0 (long hug) 192 raw. With the whole step shortened (session \
-            14) no trial exceeded it. On the paper-preset datasets of seeds 2020-2028 the new \
-            default fails `safety` in fewer trials (98 -> 88 of 594)"]
 fn no_trial_exceeds_the_safety_cap() {
     let f = fixture();
     let cfg = OnlineConfig {
@@ -377,6 +371,13 @@ fn the_report_names_the_filter_settings_of_the_model_that_ran() {
     let mut whole_step = with.clone();
     whole_step.config.hand_step_projection = false;
     assert!(!md(&whole_step).contains("closes the hands' gap"));
+    assert!(md(&with).contains(&format!(
+        "the joint motors' damping is {} s/rad per unit of torque",
+        online::ONLINE_KD_PER_TORQUE
+    )));
+    let mut undamped = with.clone();
+    undamped.config.kd_per_torque = sim::robot::SimConfig::default().kd_per_torque;
+    assert!(!md(&undamped).contains("joint motors' damping"));
     let mut aligned = with.clone();
     aligned.config.bip.onset_alignment = Some(bip::OnsetAlignment {
         phase: 0.45,

@@ -481,6 +481,11 @@ fn config_files_with_unknown_keys_or_invalid_values() {
             "safety_cap_raw",
         ),
         ("online_repeats.toml", "[online]\nrepeats = 0\n", "repeats"),
+        (
+            "online_damping.toml",
+            "[online]\nkd_per_torque = -1.0\n",
+            "kd_per_torque",
+        ),
     ] {
         let p = dir.path().join(name);
         std::fs::write(&p, text).unwrap();

@@ -220,15 +220,17 @@ fn faults_keep_the_filter_finite() {
 
 /// Every fault preset: no true reading the robot applies above the safety cap (the
 /// `safety` criterion). KNOWN TO FAIL on this small protocol (a dataset of 8 demos):
-/// under three presets the robot itself passes the cap in one of the two trials.
+/// under two presets the robot itself passes the cap in one of the two trials.
 #[test]
 #[ignore = "known failure (hand pads over the fingertips, operator with the steady-press \
             release cue, joints on 16 x 0.01 Gaussians, online keypoint floor 3e3, process noise \
             1e-7, forward phase search, torso cap on touching arms only, over-reference lead \
             bound, release unblocked at the hand check, arm pads observed with a 1e5 floor, \
-            online hand check removing only the gap-closing part of a step): the robot applies \
-            255 raw under dead_left_hand, 222 under the combined fault and 214 under \
-            occlusion_3s; 111-168 under the others (155 with no fault). Session 14: 222 under \
+            online hand check removing only the gap-closing part of a step, online motor \
+            damping 0.3): the robot applies 255 raw under occlusion_3s and 250 under the \
+            combined fault; 122-166 under the others (166 with no fault). Session 15: 255 under \
+            dead_left_hand, 222 under the combined fault, 214 under occlusion_3s, 111-168 under \
+            the others (155 with no fault). Session 14: 222 under \
             the combined fault, 114-173 under the others (161 with no fault). Session 13: 208 under the combined fault, 129-173 under the others (149 \
             with no fault). Before session 13: \
             210 under the combined fault, 75-188 under the others. With the torso cap on every \

@@ -240,6 +240,23 @@ pub const ONLINE_RELOCALISE: bool = true;
 /// up. See RESULTS.md, session 15.
 pub const ONLINE_HAND_STEP_PROJECTION: bool = true;
 
+/// Motor damping of the online robot's joints per unit of available torque (s/rad,
+/// `sim::robot::SimConfig::kd_per_torque`; the demonstrations are recorded with the
+/// sim's 1.0, which reaches the whole torque at 1 rad/s). Traced in the safety
+/// failures of the seed-2020 datasets (trials 22, 23, 25, 30): while the partner steps
+/// back, its arms drive the robot's wrist and elbow at 1.5–2.5 times the rate limit and
+/// the motors resist at full torque, the arm pad pinched at 200–255 raw; with the
+/// targets brought to the measured joints (`retarget`'s opt-in
+/// `yield_beyond_rate_limit`) the readings still reach 255; with the damping at 0.3
+/// they peak at 116–179 raw and three of the four trials succeed. Compared with
+/// `hugbench [--config C] online --data D --out O` on the paper-preset datasets of
+/// seeds 2020–2028 (`[online] kd_per_torque = 1.0` for the old robot): 313 → 341 of 594 (per dataset +2, +9, −1, +2, +4, +8, 0, +2, +2;
+/// mean +3.1 per 66, standard error 1.1), trials failing `safety` 88 → 68. The same
+/// damping for the demonstrations too (`[episode.sim]` for `generate`) scored 92 of
+/// 198 on seeds 2023–2025, against 108 online only and 94 before. See RESULTS.md,
+/// session 16.
+pub const ONLINE_KD_PER_TORQUE: f64 = 0.3;
+
 /// Everything `online` needs besides the dataset, the partners and the master seed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -277,6 +294,10 @@ pub struct OnlineConfig {
     /// ([`ONLINE_HAND_STEP_PROJECTION`]); it overrides `episode.retarget`'s
     /// `hand_step_projection`, so one key switches it.
     pub hand_step_projection: bool,
+    /// Motor damping of the online robot's joints per unit of available torque (s/rad,
+    /// [`ONLINE_KD_PER_TORQUE`]); it overrides `episode.sim`'s `kd_per_torque`, so one
+    /// key switches it.
+    pub kd_per_torque: f64,
     /// Hard limit on a trial's length (s): a robot that never lets go is cut here.
     pub max_duration_s: f64,
     /// Time recorded after both the partner and the controller are done (s).
@@ -333,6 +354,7 @@ impl Default for OnlineConfig {
             finish_phase: 0.97,
             episode: None,
             hand_step_projection: ONLINE_HAND_STEP_PROJECTION,
+            kd_per_torque: ONLINE_KD_PER_TORQUE,
             max_duration_s: 30.0,
             tail_s: 1.0,
             criteria: CriteriaConfig::default(),
@@ -375,6 +397,7 @@ impl OnlineConfig {
         }
         check("lookahead", self.lookahead, 0.0, 1.0)?;
         check("finish_phase", self.finish_phase, 0.0, 1.0)?;
+        check("kd_per_torque", self.kd_per_torque, 0.0, 100.0)?;
         if !(1..=100).contains(&self.repeats) {
             return Err(bad(
                 "repeats",

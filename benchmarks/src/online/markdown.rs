@@ -62,7 +62,7 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
         "Model: {} trained on {} demonstrations of {} (state dimension {}, {} ensemble members, \
          measurement-noise floor {:e}, keypoints {:e}{}, filter process noise {:e}, {} update{}{}), phase look-ahead {:.2}, master seed {}. \
          No teleoperator: the model's 12 reference joints and 8 reference channel forces go through the \
-         retargeting controller at 30 Hz{}.\n",
+         retargeting controller at 30 Hz{}{}.\n",
         r.model.variant,
         r.model.demos,
         r.model.trained_on.join(", "),
@@ -109,6 +109,19 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
             " (at the hand check it removes only the part of a step that closes the hands' gap)"
         } else {
             ""
+        },
+        {
+            let demo = sim::robot::SimConfig::default().kd_per_torque;
+            if r.config.kd_per_torque == demo {
+                String::new()
+            } else {
+                format!(
+                    "; the joint motors' damping is {} s/rad per unit of torque (the sim \
+                     default, which the paper and quick presets record the demonstrations \
+                     with: {demo:.1})",
+                    r.config.kd_per_torque
+                )
+            }
         }
     );
     if r.config.controller == "operator" {

@@ -21,7 +21,9 @@ mod summary;
 pub mod sweep;
 pub mod train;
 
-pub use config::{CriteriaConfig, ONLINE_PROCESS_NOISE, OnlineConfig, parse_variant};
+pub use config::{
+    CriteriaConfig, ONLINE_KD_PER_TORQUE, ONLINE_PROCESS_NOISE, OnlineConfig, parse_variant,
+};
 pub use controller::{BipController, LoopMap, Tick};
 pub use criteria::{Criterion, Geometry, Signals, Verdict, judge};
 pub use faults::{FaultMask, FaultOutcome, FaultReport, Faults, faults_markdown};
@@ -86,6 +88,7 @@ pub fn episode_config(cfg: &OnlineConfig, data: &Dataset) -> Result<EpisodeConfi
         }
     };
     ep.retarget.hand_step_projection = cfg.hand_step_projection;
+    ep.sim.kd_per_torque = cfg.kd_per_torque;
     ep.max_duration_s = cfg.max_duration_s;
     ep.tail_s = cfg.tail_s;
     ep.record_frames = cfg.record;
