@@ -53,7 +53,9 @@
 //!    force offset + hand hold); it decays towards 0 at `release_speed_rad_per_s`
 //!    (within the step and motor-lead limits) in ticks where the step with its decay
 //!    leaves the commanded hands beyond `min_hand_distance_m` + 3 cm. On release it
-//!    joins the force offset.
+//!    joins the force offset. With `yield_beyond_rate_limit` the joints held by a
+//!    motor-lead bound are then brought within that lead of the measured angles even
+//!    past the rate limit, unless that brings the hands under the minimum.
 //! 6. Infeasible force: a channel still below its reference (by more than the dead
 //!    band) whose pads pressed at less than half the commanded speed after all
 //!    limits (or whose arm was capped) reports its shortfall ref − measured.
