@@ -253,8 +253,10 @@ pub const ONLINE_HAND_STEP_PROJECTION: bool = true;
 /// seeds 2020–2028 (`[online] kd_per_torque = 1.0` for the old robot): 313 → 341 of 594 (per dataset +2, +9, −1, +2, +4, +8, 0, +2, +2;
 /// mean +3.1 per 66, standard error 1.1), trials failing `safety` 88 → 68. The same
 /// damping for the demonstrations too (`[episode.sim]` for `generate`) scored 92 of
-/// 198 on seeds 2023–2025, against 108 online only and 94 before. See RESULTS.md,
-/// session 16.
+/// 198 on seeds 2023–2025, against 108 online only and 94 before. The scripted
+/// operator's reference run (`controller = "operator"`, same robot) loses with it:
+/// 145 → 131 of 198 on seeds 2020–2022 (`kd_per_torque = 1.0` gives it the
+/// demonstrations' robot). See RESULTS.md, session 16.
 pub const ONLINE_KD_PER_TORQUE: f64 = 0.3;
 
 /// Everything `online` needs besides the dataset, the partners and the master seed.
