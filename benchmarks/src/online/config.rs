@@ -251,7 +251,8 @@ pub const ONLINE_HAND_STEP_PROJECTION: bool = true;
 /// they peak at 116–179 raw and three of the four trials succeed. Compared with
 /// `hugbench [--config C] online --data D --out O` on the paper-preset datasets of
 /// seeds 2020–2028 (`[online] kd_per_torque = 1.0` for the old robot): 313 → 341 of 594 (per dataset +2, +9, −1, +2, +4, +8, 0, +2, +2;
-/// mean +3.1 per 66, standard error 1.1), trials failing `safety` 88 → 68. The same
+/// mean +3.1 per 66, standard error 1.1), trials failing `safety` 88 → 68; on three
+/// fresh datasets (seeds 2029–2031) 99 → 105, `safety` 29 → 31. The same
 /// damping for the demonstrations too (`[episode.sim]` for `generate`) scored 92 of
 /// 198 on seeds 2023–2025, against 108 online only and 94 before. The scripted
 /// operator's reference run (`controller = "operator"`, same robot) loses with it:
