@@ -217,12 +217,16 @@ fn hold_and_approach_velocity(run: &TrialRun) -> (f64, f64) {
             quick preset, 12 of 12 demos kept): the trial succeeds — it holds (contact medians \
             16 / 31 raw, both arms in contact 5.3 s) and releases 1.78 s after the partner's \
             cue — but the phase only slows during the hold (0.060 /s vs 0.128 /s on the \
-            approach; the test asks < 25 %; session 15: 0.070 vs 0.128 /s, session 14: 0.064 \
+            approach, 0.050 /s over the hold's last 0.5 s; the test asks < 25 %; session 15: 0.070 vs 0.128 /s, session 14: 0.064 \
             vs 0.127 /s); the same without the phase search (session 12: 0.079 vs 0.126 /s)"]
 fn long_hug_holds_phase_during_the_hold_and_releases_after_the_partner() {
     let run = trial(Behaviour::StandardHugLong, 0);
     let (hold, approach) = hold_and_approach_velocity(&run);
-    println!("phase velocity: hold {hold:.4} /s, approach {approach:.4} /s");
+    println!(
+        "phase velocity: hold {hold:.4} /s, last {} s of the hold {:.4} /s, approach {approach:.4} /s",
+        online::run::HOLD_END_WINDOW_S,
+        run.record.hold_end_phase_velocity_per_s.unwrap()
+    );
     assert!(approach > 0.0);
     assert!(
         hold.abs() < 0.25 * approach,

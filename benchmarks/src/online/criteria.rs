@@ -325,6 +325,10 @@ pub struct Verdict {
     /// Partner's squeeze start → the robot's first both-arm contact (s; negative: the
     /// robot touched first), for the standard hugs.
     pub contact_lag_s: Option<f64>,
+    /// Share of the partner's hold (squeeze → release cue) in which the model asked
+    /// more than `release_force_raw` on some arm channel, for the standard hugs: a low
+    /// share means the model's phase had left the hold while the partner still held.
+    pub hold_demand_share: Option<f64>,
     /// Largest reference force the model asked (raw).
     pub max_reference_raw: f64,
     /// What the robot did, in words (for the failure-mode summary).
@@ -379,6 +383,7 @@ pub fn judge(
     let mut release_delay = None;
     let mut raise_delay = None;
     let mut contact_lag = None;
+    let mut hold_demand = None;
     let no_demand = |c: &mut BTreeMap<String, Criterion>| {
         c.insert(
             "no_force_demand".into(),
@@ -491,6 +496,7 @@ pub fn judge(
             release_delay = st.release_delay_s;
             raise_delay = st.raise_delay_s;
             contact_lag = st.contact_lag_s;
+            hold_demand = st.hold_demand_share;
             let mut text = st.outcome;
             if behaviour == Behaviour::DelayBeforeHugging {
                 let walk = truth.walk_start_s.unwrap_or(end);
@@ -542,6 +548,7 @@ pub fn judge(
         release_delay_s: release_delay,
         raise_delay_s: raise_delay,
         contact_lag_s: contact_lag,
+        hold_demand_share: hold_demand,
         max_reference_raw: max_ref,
         outcome,
     }
@@ -553,6 +560,7 @@ struct Standard {
     release_delay_s: Option<f64>,
     raise_delay_s: Option<f64>,
     contact_lag_s: Option<f64>,
+    hold_demand_share: Option<f64>,
     outcome: String,
 }
 
@@ -623,6 +631,16 @@ fn standard(
     };
     let medians: [Option<f64>; 2] = std::array::from_fn(|a| {
         hold.and_then(|(s, e)| median(sig.window(s, e).map(|i| sig.arm_force[i][a]).collect()))
+    });
+    let hold_demand_share = hold.and_then(|(s, e)| {
+        let frames: Vec<usize> = sig.window(s, e).collect();
+        (!frames.is_empty()).then(|| {
+            frames
+                .iter()
+                .filter(|&&i| sig.max_reference[i] > cfg.release_force_raw)
+                .count() as f64
+                / frames.len() as f64
+        })
     });
     let comfort_ok = medians
         .iter()
@@ -712,6 +730,7 @@ fn standard(
         release_delay_s: release_delay,
         raise_delay_s: raise_delay,
         contact_lag_s: contact_lag,
+        hold_demand_share,
         outcome: text,
     }
 }
@@ -752,6 +771,16 @@ mod tests {
 
     fn frame_time(i: usize) -> f64 {
         i as f64 * sim::conventions::SAMPLE_DT
+    }
+
+    /// A standard hug's events: arms raised at frame 5, squeeze at 30, release cue at 70.
+    fn hug_truth() -> GroundTruth {
+        GroundTruth {
+            arm_raise_start_s: Some(frame_time(5)),
+            squeeze_start_s: Some(frame_time(30)),
+            release_start_s: Some(frame_time(70)),
+            ..GroundTruth::default()
+        }
     }
 
     /// The force signals read the contact reading (`robot_pressed`, self-deformation
@@ -823,12 +852,7 @@ mod tests {
     #[test]
     fn contact_lag_is_first_both_arm_contact_after_the_squeeze_start() {
         let cfg = CriteriaConfig::default();
-        let truth = GroundTruth {
-            arm_raise_start_s: Some(frame_time(5)),
-            squeeze_start_s: Some(frame_time(30)),
-            release_start_s: Some(frame_time(70)),
-            ..GroundTruth::default()
-        };
+        let truth = hug_truth();
         let judge_contact = |contact: std::ops::Range<usize>, b: Behaviour| {
             let sig = signals(120, contact, |_| 0.35);
             judge(&cfg, b, &truth, 0.0, &sig, false).contact_lag_s
@@ -845,6 +869,33 @@ mod tests {
         );
         assert_eq!(judge_contact(0..0, Behaviour::StandardHugShort), None);
         assert_eq!(judge_contact(40..90, Behaviour::DoingNothing), None);
+    }
+
+    /// `hold_demand_share`: the share of the partner's hold (squeeze → release cue) in
+    /// which some arm channel's reference exceeds the release threshold; none without
+    /// a hold and for the other behaviours.
+    #[test]
+    fn hold_demand_share_counts_the_hold_frames_with_force_asked() {
+        let cfg = CriteriaConfig::default();
+        let truth = hug_truth();
+        let mut sig = signals(120, 30..90, |_| 0.35);
+        // Asked from frame 20 to 49: 20 of the hold's 40 frames; at exactly the
+        // threshold it is not asking.
+        for i in 20..50 {
+            sig.max_reference[i] = cfg.release_force_raw + 1.0;
+        }
+        sig.max_reference[50] = cfg.release_force_raw;
+        let share = |b: Behaviour, truth: &GroundTruth| {
+            judge(&cfg, b, truth, 0.0, &sig, false).hold_demand_share
+        };
+        let s = share(Behaviour::StandardHugLong, &truth).unwrap();
+        assert!((s - 0.5).abs() < 1e-12, "{s}");
+        assert_eq!(share(Behaviour::DoingNothing, &truth), None);
+        let no_hold = GroundTruth {
+            release_start_s: None,
+            ..truth
+        };
+        assert_eq!(share(Behaviour::StandardHugShort, &no_hold), None);
     }
 
     #[test]

@@ -179,6 +179,12 @@ pub struct TrialRecord {
     /// robot touched first); standard hugs only. Absent in files written before it existed.
     #[serde(default)]
     pub contact_lag_s: Option<f64>,
+    /// Share of the partner's hold (squeeze → release cue) in which the model asked
+    /// more than the release threshold on some arm channel; standard hugs only (not a
+    /// criterion: it tells a model whose phase left the hold early from an embrace the
+    /// robot could not realise). Absent in files written before it existed.
+    #[serde(default)]
+    pub hold_demand_share: Option<f64>,
     /// Simulated duration (s).
     pub duration_s: f64,
     /// Cut at the configured maximum length.
@@ -192,6 +198,12 @@ pub struct TrialRecord {
     pub hold_phase_velocity_per_s: Option<f64>,
     /// See `hold_phase_velocity_per_s`.
     pub approach_phase_velocity_per_s: Option<f64>,
+    /// Mean phase velocity (phase / s) over the last [`HOLD_END_WINDOW_S`] before the
+    /// partner's release cue (within the hold): paper Fig. 7 shows the velocity at the
+    /// end of the hold, where it has dropped to 0. Absent in files written before it
+    /// existed.
+    #[serde(default)]
+    pub hold_end_phase_velocity_per_s: Option<f64>,
     /// Phase estimate at the end.
     pub final_phase: f64,
     /// Frames whose filter update failed numerically.
@@ -305,6 +317,10 @@ fn arm_gaps(
 }
 
 /// Mean phase velocity (phase / s) over ticks in [a, b); `None` when empty.
+/// Window (s) before the release cue over which `hold_end_phase_velocity_per_s` is
+/// averaged: half a second, so one noisy frame does not decide it.
+pub const HOLD_END_WINDOW_S: f64 = 0.5;
+
 fn mean_velocity(ticks: &[Tick], a: f64, b: f64) -> Option<f64> {
     let v: Vec<f64> = ticks
         .iter()
@@ -444,6 +460,7 @@ pub fn run_trial(
         release_delay_s: v.release_delay_s,
         raise_delay_s: v.raise_delay_s,
         contact_lag_s: v.contact_lag_s,
+        hold_demand_share: v.hold_demand_share,
         duration_s: out.summary.duration_s,
         timed_out: out.summary.timed_out,
         hold_phase_velocity_per_s: match (truth.squeeze_start_s, truth.release_start_s) {
@@ -452,6 +469,10 @@ pub fn run_trial(
         },
         approach_phase_velocity_per_s: match (truth.walk_start_s, truth.squeeze_start_s) {
             (Some(a), Some(b)) => mean_velocity(&ticks, a, b),
+            _ => None,
+        },
+        hold_end_phase_velocity_per_s: match (truth.squeeze_start_s, truth.release_start_s) {
+            (Some(a), Some(b)) => mean_velocity(&ticks, a.max(b - HOLD_END_WINDOW_S), b),
             _ => None,
         },
         back_at_rest_at_end: signals.raise.last().is_some_and(|r| {
