@@ -171,6 +171,28 @@ fn online_sweep_points_equal_online_runs_on_their_datasets() {
     );
     assert_eq!(r["contact_lag_median_s"]["long"], long["contact_lag_s"]);
     assert!(r["contact_lag_median_s"]["short"].is_null());
+    // Likewise the long hugs' phase-velocity medians and the hold's force demand: the
+    // one long hug's own values (doing nothing has no hold).
+    let pv = &r["long_hug_phase_velocity_median_per_s"];
+    assert_eq!(pv["hold"], long["hold_phase_velocity_per_s"]);
+    assert_eq!(pv["hold_end"], long["hold_end_phase_velocity_per_s"]);
+    assert_eq!(pv["approach"], long["approach_phase_velocity_per_s"]);
+    assert!(long["hold_end_phase_velocity_per_s"].is_f64(), "{long}");
+    let hd = &r["hold_demand"];
+    assert_eq!(hd["trials"], 1);
+    assert_eq!(hd["median_share"], long["hold_demand_share"]);
+    let share = long["hold_demand_share"].as_f64().unwrap();
+    assert_eq!(hd["early"], u64::from(share < 0.5));
+    let comfort_failed = long["failed"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|f| f == "comfort_band");
+    assert_eq!(hd["comfort_failures"], u64::from(comfort_failed));
+    assert_eq!(
+        hd["comfort_failures_early"],
+        u64::from(comfort_failed && share < 0.5)
+    );
 
     let pooled = json(&out.join("pooled.json"));
     let settings = pooled.as_array().unwrap();

@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use super::run::{TrialRecord, TrialSet};
+use super::run::TrialSet;
 use super::summary::{OnlineResult, Rate};
 
 fn pct(r: &Rate) -> String {
@@ -312,27 +312,11 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
     );
     // The median (mean of the middle two for an even count); `None` for no values.
     let med = |v: Vec<f64>| crate::stats::median(&v).ok();
-    let long: Vec<_> = protocol
-        .iter()
-        .filter(|t| t.behaviour == "standard_hug_long")
-        .collect();
+    let pv = super::run::long_hug_phase_medians(&r.trials);
     if r.config.controller != "operator"
-        && let (Some(h), Some(a)) = (
-            med(long
-                .iter()
-                .filter_map(|t| t.hold_phase_velocity_per_s)
-                .collect()),
-            med(long
-                .iter()
-                .filter_map(|t| t.approach_phase_velocity_per_s)
-                .collect()),
-        )
+        && let (Some(h), Some(a)) = (pv.hold, pv.approach)
     {
-        let end = med(long
-            .iter()
-            .filter_map(|t| t.hold_end_phase_velocity_per_s)
-            .collect())
-        .map_or(String::new(), |e| {
+        let end = pv.hold_end.map_or(String::new(), |e| {
             format!(
                 ", and {e:.3} /s over the last {:.1} s before the release cue (paper Fig. 7: the velocity at the end \
                  of the hold)",
@@ -343,7 +327,7 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
             o,
             "\nPhase velocity in long hugs (paper §V: the phase holds while the partner holds): median over {} trials \
              {h:.3} /s during the hold (from 1 s after the squeeze to the release cue) vs {a:.3} /s on the approach{end}.",
-            long.len()
+            pv.trials
         );
     }
     let lags = |b: &str| super::run::protocol_contact_lags(&r.trials, b);
@@ -363,31 +347,23 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
             fmt(&long_lags)
         );
     }
-    let held: Vec<_> = hugs
-        .iter()
-        .filter_map(|t| t.hold_demand_share.map(|d| (d, t)))
-        .collect();
-    if let Some(m) = med(held.iter().map(|(d, _)| *d).collect()) {
-        let early = |t: &&&TrialRecord| t.hold_demand_share.is_some_and(|d| d < 0.5);
-        let comfort: Vec<_> = held
-            .iter()
-            .map(|(_, t)| t)
-            .filter(|t| t.failed.iter().any(|f| f == "comfort_band"))
-            .collect();
+    let hd = super::run::hold_demand_summary(&r.trials);
+    if let Some(m) = hd.median_share {
         let _ = writeln!(
             o,
             "\nForce demand over the partner's hold (not a criterion; `hold_demand_share`): the model asked more than \
-             {} raw on some arm channel in a median {:.0} % of the hold over {} trials, and for less than half of it in \
+             {} raw on some arm channel in a median {:.0} % of the hold over {} trials, and for less than {:.0} % of it in \
              {}: the model had stopped asking while the partner still held (paper §V: its phase should halt there). Of the \
              {} `comfort_band` failures among these trials, {} are such trials; in the other {} the model asked and the arms \
              did not get the force.",
             r.config.criteria.release_force_raw,
             100.0 * m,
-            held.len(),
-            held.iter().filter(|(_, t)| early(t)).count(),
-            comfort.len(),
-            comfort.iter().filter(|t| early(t)).count(),
-            comfort.iter().filter(|t| !early(t)).count(),
+            hd.trials,
+            100.0 * super::run::EARLY_DEMAND_SHARE,
+            hd.early,
+            hd.comfort_failures,
+            hd.comfort_failures_early,
+            hd.comfort_failures - hd.comfort_failures_early,
         );
     }
     let unsensed: Vec<f64> = hugs

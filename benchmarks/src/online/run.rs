@@ -340,6 +340,70 @@ pub fn protocol_contact_lags(trials: &[TrialRecord], behaviour: &str) -> Vec<f64
         .collect()
 }
 
+/// Medians (phase / s) over the protocol's long hugs of `hold_phase_velocity_per_s`,
+/// `hold_end_phase_velocity_per_s` and `approach_phase_velocity_per_s`, each over the
+/// trials that have it; for online.md and the online sweep report.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhaseVelocityMedians {
+    /// Protocol long hugs.
+    pub trials: usize,
+    pub hold: Option<f64>,
+    pub hold_end: Option<f64>,
+    pub approach: Option<f64>,
+}
+
+/// See [`PhaseVelocityMedians`].
+pub fn long_hug_phase_medians(trials: &[TrialRecord]) -> PhaseVelocityMedians {
+    let long: Vec<&TrialRecord> = trials
+        .iter()
+        .filter(|t| t.set == TrialSet::Protocol && t.behaviour == "standard_hug_long")
+        .collect();
+    let med = |f: fn(&TrialRecord) -> Option<f64>| {
+        crate::stats::median(&long.iter().filter_map(|t| f(t)).collect::<Vec<_>>()).ok()
+    };
+    PhaseVelocityMedians {
+        trials: long.len(),
+        hold: med(|t| t.hold_phase_velocity_per_s),
+        hold_end: med(|t| t.hold_end_phase_velocity_per_s),
+        approach: med(|t| t.approach_phase_velocity_per_s),
+    }
+}
+
+/// A `hold_demand_share` below this counts as the model having stopped asking early.
+pub const EARLY_DEMAND_SHARE: f64 = 0.5;
+
+/// The force demand over the partner's hold, over the protocol trials that have a
+/// `hold_demand_share` (the hugs with a hold); for online.md and the sweep report.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HoldDemandSummary {
+    pub trials: usize,
+    /// Median `hold_demand_share` (`None` without trials).
+    pub median_share: Option<f64>,
+    /// Trials whose share is below [`EARLY_DEMAND_SHARE`].
+    pub early: usize,
+    /// Trials failing `comfort_band`, and those of them that stopped asking early.
+    pub comfort_failures: usize,
+    pub comfort_failures_early: usize,
+}
+
+/// See [`HoldDemandSummary`].
+pub fn hold_demand_summary(trials: &[TrialRecord]) -> HoldDemandSummary {
+    let held: Vec<(f64, &TrialRecord)> = trials
+        .iter()
+        .filter(|t| t.set == TrialSet::Protocol)
+        .filter_map(|t| t.hold_demand_share.map(|d| (d, t)))
+        .collect();
+    let comfort = |(_, t): &&(f64, &TrialRecord)| t.failed.iter().any(|f| f == "comfort_band");
+    let early = |(d, _): &&(f64, &TrialRecord)| *d < EARLY_DEMAND_SHARE;
+    HoldDemandSummary {
+        trials: held.len(),
+        median_share: crate::stats::median(&held.iter().map(|(d, _)| *d).collect::<Vec<_>>()).ok(),
+        early: held.iter().filter(early).count(),
+        comfort_failures: held.iter().filter(comfort).count(),
+        comfort_failures_early: held.iter().filter(comfort).filter(early).count(),
+    }
+}
+
 /// Runs one trial in closed loop and judges it.
 pub fn run_trial(
     ctx: &TrialContext<'_>,

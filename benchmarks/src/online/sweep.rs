@@ -102,7 +102,8 @@ fn rate_json(r: &Rate) -> Json {
 /// The deterministic part of an online result for a sweep point (no wall time):
 /// protocol success overall / seen / novel / standard / edge / per behaviour, the
 /// population's, failures per criterion, the protocol's release delay median and contact
-/// lag medians (short and long hugs), force gap per arm.
+/// lag medians (short and long hugs), the long hugs' phase-velocity medians, the force
+/// demand over the hold, force gap per arm.
 pub fn point_result(r: &OnlineResult) -> Json {
     let s = &r.success_rate;
     let by_behaviour: serde_json::Map<String, Json> = s
@@ -126,6 +127,8 @@ pub fn point_result(r: &OnlineResult) -> Json {
     let lag_median = |behaviour: &str| {
         crate::stats::median(&super::run::protocol_contact_lags(&r.trials, behaviour)).ok()
     };
+    let pv = super::run::long_hug_phase_medians(&r.trials);
+    let hd = super::run::hold_demand_summary(&r.trials);
     let gap: Vec<Json> = r
         .force_realisation_gap
         .arms
@@ -151,6 +154,18 @@ pub fn point_result(r: &OnlineResult) -> Json {
         "contact_lag_median_s": {
             "short": lag_median("standard_hug_short"),
             "long": lag_median("standard_hug_long"),
+        },
+        "long_hug_phase_velocity_median_per_s": {
+            "hold": pv.hold,
+            "hold_end": pv.hold_end,
+            "approach": pv.approach,
+        },
+        "hold_demand": {
+            "trials": hd.trials,
+            "median_share": hd.median_share,
+            "early": hd.early,
+            "comfort_failures": hd.comfort_failures,
+            "comfort_failures_early": hd.comfort_failures_early,
         },
         "force_gap": {"left": gap[0], "right": gap[1]},
         "population": r.population.as_ref().map(|p| rate_json(&p.rate)),
