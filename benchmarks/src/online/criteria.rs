@@ -327,7 +327,8 @@ pub struct Verdict {
     pub contact_lag_s: Option<f64>,
     /// Share of the partner's hold (squeeze → release cue) in which the model asked
     /// more than `release_force_raw` on some arm channel, for the standard hugs: a low
-    /// share means the model's phase had left the hold while the partner still held.
+    /// share means the model stopped asking while the partner still held (its phase past
+    /// the hold, or its weights inferring little force).
     pub hold_demand_share: Option<f64>,
     /// Largest reference force the model asked (raw).
     pub max_reference_raw: f64,

@@ -181,8 +181,8 @@ pub struct TrialRecord {
     pub contact_lag_s: Option<f64>,
     /// Share of the partner's hold (squeeze → release cue) in which the model asked
     /// more than the release threshold on some arm channel; standard hugs only (not a
-    /// criterion: it tells a model whose phase left the hold early from an embrace the
-    /// robot could not realise). Absent in files written before it existed.
+    /// criterion: it tells a model that stopped asking while the partner still held from an
+    /// embrace the robot could not realise). Absent in files written before it existed.
     #[serde(default)]
     pub hold_demand_share: Option<f64>,
     /// Simulated duration (s).
@@ -316,11 +316,11 @@ fn arm_gaps(
     })
 }
 
-/// Mean phase velocity (phase / s) over ticks in [a, b); `None` when empty.
 /// Window (s) before the release cue over which `hold_end_phase_velocity_per_s` is
 /// averaged: half a second, so one noisy frame does not decide it.
 pub const HOLD_END_WINDOW_S: f64 = 0.5;
 
+/// Mean phase velocity (phase / s) over ticks in [a, b); `None` when empty.
 fn mean_velocity(ticks: &[Tick], a: f64, b: f64) -> Option<f64> {
     let v: Vec<f64> = ticks
         .iter()
