@@ -370,6 +370,10 @@ fn the_report_names_the_filter_settings_of_the_model_that_ran() {
     let md = |r| online::online_markdown(r, "");
     assert!(md(&with).contains("forward phase search"));
     assert!(!md(&without).contains("forward phase search"));
+    // Trial 0 is a long hug: the report has its phase velocities and the force demand
+    // over its hold, asked by the model.
+    assert!(md(&with).contains("over the last 0.5 s before the release cue"));
+    assert!(md(&with).contains("`hold_demand_share`): the model asked"));
     assert!(!md(&with).contains("time-warped"));
     assert!(md(&with).contains("removes only the part of a step that closes the hands' gap"));
     let mut whole_step = with.clone();
@@ -554,6 +558,12 @@ fn the_scripted_operator_reference_run() {
     let md = online::online_markdown(&run.result, "");
     assert!(md.contains("Reference run: the robot is driven by the scripted teleoperator"));
     assert!(md.contains("Unsensed arm contact:"), "{md}");
+    // The force-demand line names who asked: the operator here, not a model.
+    assert!(
+        md.contains("`hold_demand_share`): the scripted operator asked"),
+        "{md}"
+    );
+    assert!(!md.contains("the model asked"), "{md}");
 }
 
 /// `online --record`: the trial's recording holds every frame with the sensors the

@@ -349,13 +349,17 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
     }
     let hd = super::run::hold_demand_summary(&r.trials);
     if let Some(m) = hd.median_share {
+        let (who, why) = if r.config.controller == "operator" {
+            ("the scripted operator", "")
+        } else {
+            ("the model", " (paper §V: its phase should halt there)")
+        };
         let _ = writeln!(
             o,
-            "\nForce demand over the partner's hold (not a criterion; `hold_demand_share`): the model asked more than \
+            "\nForce demand over the partner's hold (not a criterion; `hold_demand_share`): {who} asked more than \
              {} raw on some arm channel in a median {:.0} % of the hold over {} trials, and for less than {:.0} % of it in \
-             {}: the model had stopped asking while the partner still held (paper §V: its phase should halt there). Of the \
-             {} `comfort_band` failures among these trials, {} are such trials; in the other {} the model asked and the arms \
-             did not get the force.",
+             {}: {who} had stopped asking while the partner still held{why}. Of the {} `comfort_band` failures among \
+             these trials, {} are such trials; in the other {} {who} asked and the arms did not get the force.",
             r.config.criteria.release_force_raw,
             100.0 * m,
             hd.trials,
