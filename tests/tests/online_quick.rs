@@ -131,13 +131,21 @@ fn trial_with(behaviour: Behaviour, index: usize, cfg: &OnlineConfig) -> TrialRu
 
 /// The online protocol `cfg` against the seen partner only, on 2 threads.
 fn seen_partner_protocol(cfg: &OnlineConfig) -> benchmarks::error::Result<online::OnlineRun> {
+    seen_partner_run(cfg, 0)
+}
+
+/// [`seen_partner_protocol`] plus `population` sampled partners.
+fn seen_partner_run(
+    cfg: &OnlineConfig,
+    population: usize,
+) -> benchmarks::error::Result<online::OnlineRun> {
     let f = fixture();
     let pool = benchmarks::jobs::pool(Some(2)).unwrap();
     online::run_online(
         &f.data,
         Some(f.trained.clone()),
         f.partners[..1].to_vec(),
-        0,
+        population,
         cfg,
         SEED,
         &pool,
@@ -591,4 +599,47 @@ fn a_recorded_trial_matches_its_run_and_renders() {
     benchmarks::render::write_snapshot_strip(rec, benchmarks::render::View::Side, &png).unwrap();
     assert_eq!(&std::fs::read(&png).unwrap()[..4], b"\x89PNG");
     assert!(trial(Behaviour::DoingNothing, 1).recording.is_none());
+}
+
+/// Population mode: its stature table splits each bin's `comfort_band` failures into
+/// force asked but not got and force no longer asked, and the split adds up to the
+/// population's own comfort failures.
+#[test]
+fn the_population_table_splits_comfort_failures_by_stature() {
+    let f = fixture();
+    let cfg = OnlineConfig {
+        long_hugs: 0,
+        short_hugs: 1,
+        edge_trials: 0,
+        ..f.cfg.clone()
+    };
+    let run = seen_partner_run(&cfg, 6).unwrap();
+    let pop: Vec<_> = run
+        .result
+        .trials
+        .iter()
+        .filter(|t| t.set == TrialSet::Population)
+        .collect();
+    assert_eq!(pop.len(), 6);
+    let comfort = pop
+        .iter()
+        .filter(|t| t.failed.iter().any(|c| c == "comfort_band"))
+        .count();
+    let md = online::online_markdown(&run.result, "");
+    println!("{md}");
+    let table: Vec<&str> = md
+        .lines()
+        .skip_while(|l| !l.starts_with("| stature percentile |"))
+        .skip(2)
+        .take_while(|l| l.starts_with('|'))
+        .collect();
+    assert_eq!(table.len(), 4, "{md}");
+    let split: usize = table
+        .iter()
+        .map(|row| {
+            let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+            cells[3].parse::<usize>().unwrap() + cells[4].parse::<usize>().unwrap()
+        })
+        .sum();
+    assert_eq!(split, comfort, "{md}");
 }

@@ -347,7 +347,8 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
             fmt(&long_lags)
         );
     }
-    let hd = super::run::hold_demand_summary(&r.trials);
+    let hd =
+        super::run::hold_demand_summary(r.trials.iter().filter(|t| t.set == TrialSet::Protocol));
     if let Some(m) = hd.median_share {
         let (who, why) = if r.config.controller == "operator" {
             ("the scripted operator", "")
@@ -447,10 +448,24 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
             p.partners,
             pct(&p.rate)
         );
-        let _ = writeln!(o, "| stature percentile | success |");
-        let _ = writeln!(o, "|---|---|");
+        let _ = writeln!(
+            o,
+            "| stature percentile | success | `comfort_band` failures: force asked, not got | `comfort_band` failures: stopped asking early |"
+        );
+        let _ = writeln!(o, "|---|---|---|---|");
         for (bin, rate) in &p.by_stature {
-            let _ = writeln!(o, "| {} | {} |", &bin[3..], pct(rate));
+            let hd = super::run::hold_demand_summary(r.trials.iter().filter(|t| {
+                t.set == TrialSet::Population
+                    && super::summary::stature_bin(t.stature_percentile) == bin
+            }));
+            let _ = writeln!(
+                o,
+                "| {} | {} | {} | {} |",
+                &bin[3..],
+                pct(rate),
+                hd.comfort_failures - hd.comfort_failures_early,
+                hd.comfort_failures_early
+            );
         }
         let f = p
             .failures

@@ -372,7 +372,7 @@ pub fn long_hug_phase_medians(trials: &[TrialRecord]) -> PhaseVelocityMedians {
 /// A `hold_demand_share` below this counts as the model having stopped asking early.
 pub const EARLY_DEMAND_SHARE: f64 = 0.5;
 
-/// The force demand over the partner's hold, over the protocol trials that have a
+/// The force demand over the partner's hold, over the given trials that have a
 /// `hold_demand_share` (the hugs with a hold); for online.md and the sweep report.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HoldDemandSummary {
@@ -387,10 +387,11 @@ pub struct HoldDemandSummary {
 }
 
 /// See [`HoldDemandSummary`].
-pub fn hold_demand_summary(trials: &[TrialRecord]) -> HoldDemandSummary {
+pub fn hold_demand_summary<'a>(
+    trials: impl IntoIterator<Item = &'a TrialRecord>,
+) -> HoldDemandSummary {
     let held: Vec<(f64, &TrialRecord)> = trials
-        .iter()
-        .filter(|t| t.set == TrialSet::Protocol)
+        .into_iter()
         .filter_map(|t| t.hold_demand_share.map(|d| (d, t)))
         .collect();
     let comfort = |(_, t): &&(f64, &TrialRecord)| t.failed.iter().any(|f| f == "comfort_band");

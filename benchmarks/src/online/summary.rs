@@ -304,7 +304,7 @@ fn force_gap(protocol: &[TrialRun], back: &[usize]) -> ForceGap {
     }
 }
 
-fn stature_bin(p: f64) -> &'static str {
+pub(crate) fn stature_bin(p: f64) -> &'static str {
     if p < 0.05 {
         "a: <5th"
     } else if p < 0.5 {

@@ -128,7 +128,8 @@ pub fn point_result(r: &OnlineResult) -> Json {
         crate::stats::median(&super::run::protocol_contact_lags(&r.trials, behaviour)).ok()
     };
     let pv = super::run::long_hug_phase_medians(&r.trials);
-    let hd = super::run::hold_demand_summary(&r.trials);
+    let hd =
+        super::run::hold_demand_summary(r.trials.iter().filter(|t| t.set == TrialSet::Protocol));
     let gap: Vec<Json> = r
         .force_realisation_gap
         .arms
