@@ -634,14 +634,13 @@ fn standard(
         hold.and_then(|(s, e)| median(sig.window(s, e).map(|i| sig.arm_force[i][a]).collect()))
     });
     let hold_demand_share = hold.and_then(|(s, e)| {
-        let frames: Vec<usize> = sig.window(s, e).collect();
-        (!frames.is_empty()).then(|| {
-            frames
-                .iter()
-                .filter(|&&i| sig.max_reference[i] > cfg.release_force_raw)
-                .count() as f64
-                / frames.len() as f64
-        })
+        let (asked, frames) = sig.window(s, e).fold((0usize, 0usize), |(a, n), i| {
+            (
+                a + usize::from(sig.max_reference[i] > cfg.release_force_raw),
+                n + 1,
+            )
+        });
+        (frames > 0).then(|| asked as f64 / frames as f64)
     });
     let comfort_ok = medians
         .iter()

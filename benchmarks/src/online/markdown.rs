@@ -310,8 +310,6 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
             .filter(|t| t.back_at_rest_at_end && t.success)
             .count()
     );
-    // The median (mean of the middle two for an even count); `None` for no values.
-    let med = |v: Vec<f64>| crate::stats::median(&v).ok();
     let pv = super::run::long_hug_phase_medians(&r.trials);
     if r.config.controller != "operator"
         && let (Some(h), Some(a)) = (pv.hold, pv.approach)
@@ -376,7 +374,8 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
         .filter_map(|t| t.unsensed_arm_contact_share)
         .collect();
     let worst = unsensed.iter().copied().fold(f64::NAN, f64::max);
-    if let Some(m) = med(unsensed.clone()) {
+    // The median (mean of the middle two for an even count); `None` for no values.
+    if let Ok(m) = crate::stats::median(&unsensed) {
         // Mean share per link over the hugs that touched anything, largest first.
         let mut by_link: std::collections::BTreeMap<&str, f64> = Default::default();
         for t in &hugs {
