@@ -22,13 +22,23 @@ fn tiny(seed: u64) -> Protocol {
 }
 
 fn run(dir: &Path, seed: u64, jobs: usize, record: bool) -> benchmarks::generate::GenerateReport {
+    run_with(dir, seed, jobs, record, &KeepCriterion::default())
+}
+
+fn run_with(
+    dir: &Path,
+    seed: u64,
+    jobs: usize,
+    record: bool,
+    keep: &KeepCriterion,
+) -> benchmarks::generate::GenerateReport {
     let model = robots::RobotModel::builtin().expect("model");
     let pool = benchmarks::jobs::pool(Some(jobs)).expect("pool");
     let r = generate_with(
         dir,
         &model,
         &tiny(seed),
-        &KeepCriterion::default(),
+        keep,
         GenerateOptions { record },
         &pool,
         &Silent,
@@ -145,5 +155,46 @@ fn recordings_hold_the_demo_frames_and_are_reused_on_resume() {
     assert_eq!(after.len(), before.len() + 1);
     for (k, v) in &before {
         assert!(v == &after[k], "{} changed on resume", k.display());
+    }
+}
+
+#[test]
+fn a_changed_keep_criterion_applies_to_reused_demos() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let dir = tmp.path().join("d");
+    // The tiny protocol's 5 s limit cuts every demo short.
+    let allow = KeepCriterion {
+        drop_timed_out: false,
+        min_peak_channel_raw: 0.0,
+        min_both_arms_s: 0.0,
+    };
+    let r = run_with(&dir, 5, 2, false, &allow);
+    assert_eq!(r.kept, 3, "the permissive criterion keeps every demo");
+    let timed_out = |ds: &dataset::Dataset| -> Vec<bool> {
+        ds.demos
+            .iter()
+            .map(|d| d.meta["summary"]["timed_out"].as_bool().expect("timed_out"))
+            .collect()
+    };
+    let first = dataset::load_dataset(&dir).expect("load");
+    assert!(
+        timed_out(&first).iter().all(|&t| t),
+        "every demo hits the 5 s limit"
+    );
+    // The same demos are reused, judged again by the default criterion (which drops
+    // demos that ran to the limit), and meta.json agrees with the manifest
+    // (`load_dataset` checks both).
+    let r = run(&dir, 5, 2, false);
+    assert_eq!((r.reused, r.kept), (3, 0));
+    let second = dataset::load_dataset(&dir).expect("load after the re-judging");
+    for (a, b) in first.demos.iter().zip(&second.demos) {
+        assert!(!b.kept, "{}: {}", b.id, b.reason);
+        assert!(
+            b.reason.contains("time limit") || b.reason.contains("raw"),
+            "{}",
+            b.reason
+        );
+        assert_eq!(a.sensors, b.sensors, "{}: arrays unchanged", b.id);
+        assert_eq!(a.joints, b.joints, "{}: arrays unchanged", b.id);
     }
 }

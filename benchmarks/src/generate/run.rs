@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use robots::{Channel, RobotModel, Side};
 use serde::Serialize;
 use serde_json::{Value, json};
-use sim::episode::{EpisodeOutput, run_episode};
+use sim::episode::{EpisodeOutput, EpisodeSummary, run_episode};
 
 use super::criterion::KeepCriterion;
 use super::protocol::{DemoPlan, Protocol};
@@ -141,6 +141,12 @@ fn reusable(p: &Protocol, plan: &DemoPlan, rec: &DemoRecord) -> Result<bool> {
             == Some(spec_fingerprint(&part.spec)?.as_str()))
 }
 
+/// The episode summary stored in a demo's metadata; `None` if it is missing or does
+/// not parse (the demo is then simulated again).
+fn stored_summary(rec: &DemoRecord) -> Option<EpisodeSummary> {
+    serde_json::from_value(rec.meta.get("summary")?.clone()).ok()
+}
+
 /// Run options that do not change the dataset's arrays.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct GenerateOptions {
@@ -160,10 +166,19 @@ fn one_demo(
 ) -> Result<(DemoRecord, bool, f64)> {
     let recording = dataset::demo_dir(dir, &plan.id).join(dataset::RECORDING_FILE);
     // A demo is reused only with its recording when one is asked for.
-    if let Ok(rec) = dataset::load_demo(dir, &plan.id)
+    if let Ok(mut rec) = dataset::load_demo(dir, &plan.id)
         && reusable(p, plan, &rec)?
         && (!opts.record || sim::record::Recording::read(&recording).is_ok())
+        && let Some(summary) = stored_summary(&rec)
     {
+        // The keep criterion is not in the fingerprint (it changes no array): judge
+        // the stored summary again, so a changed `[keep]` applies to reused demos.
+        let (kept, reason) = criterion.judge(&summary);
+        if kept != rec.kept || reason != rec.reason {
+            rec.kept = kept;
+            rec.reason = reason;
+            dataset::write_demo(dir, &rec)?;
+        }
         return Ok((rec, true, 0.0));
     }
     let part = &p.participants[plan.participant];
