@@ -25,7 +25,9 @@
 //! 4. Cue: the partner's pressure falls below [`OperatorConfig::release_fraction`] of
 //!    its peak (after [`OperatorConfig::min_hold_s`]; the peak of a steady press, see
 //!    [`OperatorConfig::steady_pressure_s`]), or the partner moves away
-//!    past the contact distance by [`OperatorConfig::retreat_margin_m`] → release:
+//!    past the contact distance (its distance at the close cue; with
+//!    [`OperatorConfig::retreat_from_squeeze`] at the squeeze's start if farther) by
+//!    [`OperatorConfig::retreat_margin_m`] → release:
 //!    forces to zero, arms open back to the open posture, then down to rest.
 //!
 //! With the arms open, a partner standing still after touching an arm pad has
@@ -124,6 +126,12 @@ pub struct OperatorConfig {
     pub steady_pressure_s: f64,
     /// Partner moving this far beyond its contact distance also means release (m).
     pub retreat_margin_m: f64,
+    /// The contact distance of the retreat cue is the larger of the partner's distance
+    /// at the close cue and at the squeeze's start (the first arm contact). Off: the
+    /// close cue's alone, from which a partner settling back into the embrace (a tall
+    /// one stopped by the open arms, then pushed back by the closing ones) had
+    /// already "retreated" once the squeeze began.
+    pub retreat_from_squeeze: bool,
     /// Time to open the arms back to the open posture on release (s).
     pub open_duration_s: f64,
     /// Time to lower the arms from the open posture to rest (s).
@@ -151,6 +159,7 @@ impl Default for OperatorConfig {
             min_hold_s: 0.5,
             steady_pressure_s: 1.5,
             retreat_margin_m: 0.08,
+            retreat_from_squeeze: false,
             open_duration_s: 0.8,
             lower_duration_s: 1.0,
         }
@@ -611,6 +620,11 @@ impl ScriptedOperator {
                 if self.arm_contact.iter().any(|&c| c) {
                     // Squeezing starts at once: the closing itself was the decision.
                     self.enter(OperatorPhase::Squeezing, t);
+                    if cfg.retreat_from_squeeze
+                        && let Some(d) = distance
+                    {
+                        self.contact_distance_m = self.contact_distance_m.max(d);
+                    }
                 } else if !arrived && since > 3.0 / (cfg.close_rate_per_s * speed) {
                     self.cue(OperatorPhase::Releasing, t);
                 }

@@ -354,3 +354,80 @@ fn only_the_end_of_a_steady_press_cues_the_release() {
     println!("steady press 4-8 s: release {release:.2} s");
     assert!(release > 8.0 && release < 9.0, "release at {release}");
 }
+
+/// A partner who stops at 0.55 m (the close cue), settles back to 0.70 m before the
+/// arms touch, holds (no torso press) and backs away at 0.5 m/s from `leave_s`. Arm
+/// pads read 40 once the operator closes and the partner has settled, until 0.2 s
+/// after `leave_s`. Returns the operator's events.
+fn settling_partner(
+    model: &RobotModel,
+    cfg: &OperatorConfig,
+    leave_s: f64,
+) -> sim::operator::OperatorEvents {
+    let arms: Vec<usize> = Channel::ALL
+        .iter()
+        .flat_map(|c| model.channel_sensors(*c))
+        .collect();
+    let mut op = ScriptedOperator::new(model, cfg, 5).expect("operator");
+    let mut closed_at = None;
+    for k in 0..(12.0 / SAMPLE_DT) as usize {
+        let t = (k + 1) as f64 * SAMPLE_DT;
+        if closed_at.is_none() && op.phase() == OperatorPhase::Closing {
+            closed_at = Some(t);
+        }
+        // Settling back over 0.3 s once the arms start to close.
+        let settle = closed_at.map_or(0.0, |c| ((t - c) / 0.3).min(1.0));
+        let d = if t >= leave_s {
+            0.70 + 0.5 * (t - leave_s)
+        } else {
+            (2.0 - 0.5 * t).max(0.55) + 0.15 * settle
+        };
+        let mut s = [0u8; 61];
+        if settle >= 1.0 && t < leave_s + 0.2 {
+            for &i in &arms {
+                s[i] = 40;
+            }
+        }
+        op.tick(&obs(model, k, d, s)).expect("tick");
+    }
+    *op.events()
+}
+
+/// The retreat cue measured from the squeeze's start: a partner who settles back
+/// into the embrace before the arms touch is held until it really walks away.
+#[test]
+fn a_partner_settling_back_before_the_squeeze_has_not_retreated() {
+    let model = RobotModel::builtin().expect("model");
+    let cfg = OperatorConfig {
+        style_spread: 0.0,
+        retreat_from_squeeze: true,
+        ..OperatorConfig::default()
+    };
+    let ev = settling_partner(&model, &cfg, 8.0);
+    let (squeeze, release) = (
+        ev.squeeze_s.expect("squeezes"),
+        ev.release_s.expect("releases"),
+    );
+    println!("from the squeeze: squeeze {squeeze:.2} s, release {release:.2} s");
+    // 8 cm back at 0.5 m/s is 0.16 s after 8 s, plus the reaction delay.
+    assert!(
+        (release - (8.16 + cfg.reaction_delay_s)).abs() <= 3.0 * SAMPLE_DT,
+        "release at {release}"
+    );
+    // Measured from the close cue alone, the settled partner is 15 cm "away": the
+    // operator lets go as soon as the shortest hold is over.
+    let old = OperatorConfig {
+        retreat_from_squeeze: false,
+        ..cfg.clone()
+    };
+    let ev = settling_partner(&model, &old, 8.0);
+    let (squeeze, release) = (
+        ev.squeeze_s.expect("squeezes"),
+        ev.release_s.expect("releases"),
+    );
+    println!("from the close cue: squeeze {squeeze:.2} s, release {release:.2} s");
+    assert!(
+        release < squeeze + cfg.min_hold_s + cfg.reaction_delay_s + 3.0 * SAMPLE_DT,
+        "release at {release}, squeeze at {squeeze}"
+    );
+}
