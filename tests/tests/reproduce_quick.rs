@@ -217,6 +217,47 @@ fn check_physics(a: &Path, b: &Path) {
         assert_eq!(&png[..4], b"\x89PNG", "{f}.png");
     }
     assert!(report.contains("hugbench online --data"));
+    // The teacher's reference: the scripted operator on the same protocol trials, its
+    // rates in the report's comparison table, its own files deterministic too.
+    let op = |o: &Path| masked(&o.join("online_operator/online.json"), &["timings"]);
+    same("online_operator/online.json", op(a), op(b));
+    let t: benchmarks::online::OnlineResult =
+        benchmarks::io::read_json(&a.join("online_operator/online.json")).unwrap();
+    assert_eq!(t.config.controller, "operator");
+    let key = |x: &benchmarks::online::OnlineResult| -> Vec<(usize, String, String, u64)> {
+        x.trials
+            .iter()
+            .map(|k| (k.index, k.partner.clone(), k.behaviour.clone(), k.seed))
+            .collect()
+    };
+    assert_eq!(key(&t), key(&r), "the operator ran other trials");
+    let (m, o) = (&r.success_rate.overall, &t.success_rate.overall);
+    let row = format!(
+        "| overall | {:.0} % ({}/{};",
+        100.0 * m.rate.unwrap(),
+        m.successes,
+        m.trials
+    );
+    let line = report
+        .lines()
+        .skip_while(|l| !l.starts_with("### The scripted operator on the same trials"))
+        .find(|l| l.starts_with(&row))
+        .unwrap_or_else(|| panic!("no `{row}` row in the operator comparison:\n{report}"));
+    assert!(
+        line.contains(&format!("({}/{};", o.successes, o.trials)),
+        "{line}"
+    );
+    let both = r
+        .trials
+        .iter()
+        .zip(&t.trials)
+        .filter(|(x, y)| x.success && y.success)
+        .count();
+    assert!(
+        report.contains(&format!("both succeed in {both}, ")),
+        "trial-by-trial line:\n{report}"
+    );
+    assert!(report.contains("--controller operator"));
     // Snapshot strips (paper Fig. 5): a standard hug, a long hug and an edge case, each
     // linked from the report, a real PNG, and a recording identical between the runs.
     for name in ["standard_hug", "long_hug", "edge_case_hugging_the_air"] {

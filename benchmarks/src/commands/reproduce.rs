@@ -61,8 +61,9 @@ fn default_folds(p: Preset) -> usize {
 /// The online stage: the closed-loop protocol ([`crate::online`]) trained on `data`'s
 /// kept demos, against its seen and novel partners (and `population` sampled ones),
 /// written into `out`; returns the report section (online.md one heading level down,
-/// figures relative to the report) and the stand-alone command. The synthetic fixture
-/// has no simulated partners, so the stage is reported as not run there.
+/// figures relative to the report), the stand-alone command and the result. The
+/// synthetic fixture has no simulated partners, so the stage is reported as not run
+/// there.
 pub fn online_stage(
     data: &Path,
     out: &Path,
@@ -70,7 +71,7 @@ pub fn online_stage(
     population: usize,
     source: &DataSource,
     common: &Common,
-) -> anyhow::Result<(OnlineSection, String)> {
+) -> anyhow::Result<(OnlineSection, String, Option<crate::online::OnlineResult>)> {
     let mut command = format!(
         "hugbench online --data {} --out {} --seed {}",
         data.display(),
@@ -91,6 +92,7 @@ pub fn online_stage(
                     .into(),
             },
             command,
+            None,
         ));
     }
     let cfg: crate::online::OnlineConfig = common.config_section("online")?;
@@ -102,7 +104,35 @@ pub fn online_stage(
             markdown: demote_headings(&md),
         },
         command,
+        Some(run.result),
     ))
+}
+
+/// The teacher's reference: the scripted operator on the model's protocol trials (no
+/// population: it is the model's generalisation figure), written into `out`; returns
+/// the report subsection and the stand-alone command.
+fn operator_stage(
+    data: &Path,
+    out: &Path,
+    rel_out: &str,
+    model: &crate::online::OnlineResult,
+    common: &Common,
+) -> anyhow::Result<(String, String)> {
+    let mut command = format!(
+        "hugbench online --data {} --out {} --seed {} --controller operator",
+        data.display(),
+        out.display(),
+        common.seed()
+    );
+    if let Some(c) = &common.config {
+        command.push_str(&format!(" --config {}", c.display()));
+    }
+    let mut cfg: crate::online::OnlineConfig = common.config_section("online")?;
+    cfg.controller = "operator".into();
+    cfg.validate()?;
+    let run = super::online::online(data, out, None, 0, None, None, &cfg, common)?;
+    let md = crate::online::teacher_comparison_markdown(model, &run.result, rel_out);
+    Ok((md, command))
 }
 
 /// online.md inside the report: its title dropped (the report has its own heading) and
@@ -219,7 +249,7 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
 
     let t = Instant::now();
     let online_dir = out.join("online");
-    let (online, online_cmd) = online_stage(
+    let (mut online, online_cmd, online_result) = online_stage(
         &data_dir,
         &online_dir,
         "online",
@@ -231,6 +261,18 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
         stages.push(Stage {
             name: "online".into(),
             command: online_cmd,
+            wall_s: t.elapsed().as_secs_f64(),
+        });
+    }
+    if let (Some(model), OnlineSection::Done { markdown }) = (&online_result, &mut online) {
+        let t = Instant::now();
+        let dir = out.join("online_operator");
+        let (md, command) = operator_stage(&data_dir, &dir, "online_operator", model, common)?;
+        markdown.push_str("\n\n");
+        markdown.push_str(md.trim_end());
+        stages.push(Stage {
+            name: "online (scripted operator)".into(),
+            command,
             wall_s: t.elapsed().as_secs_f64(),
         });
     }

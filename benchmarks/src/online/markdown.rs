@@ -540,3 +540,73 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
     );
     o
 }
+
+/// The model's protocol results beside the scripted operator's on the same trials (the
+/// teacher of the demos, through the same retargeter and robot): what learning from
+/// these demonstrations could reach. `operator_dir` is where the operator's files are,
+/// relative to the report.
+pub fn teacher_comparison_markdown(
+    model: &OnlineResult,
+    operator: &OnlineResult,
+    operator_dir: &str,
+) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "### The scripted operator on the same trials\n");
+    let _ = writeln!(
+        o,
+        "The demonstrations' teacher — the scripted operator driving the same retargeter and \
+         robot — judged by the same criteria on the same protocol trials (`hugbench online \
+         --controller operator`; files in `{operator_dir}/`). It is the reference for what \
+         learning from these demonstrations can reach on this robot: where both fail, the \
+         teacher did not show the model how.\n"
+    );
+    let (m, t) = (&model.success_rate, &operator.success_rate);
+    let _ = writeln!(o, "| trials | model | scripted operator |\n|---|---|---|");
+    let mut row = |name: &str, a: &Rate, b: &Rate| {
+        let _ = writeln!(o, "| {name} | {} | {} |", pct(a), pct(b));
+    };
+    row("overall", &m.overall, &t.overall);
+    row("seen partner", &m.seen, &t.seen);
+    row("novel partners", &m.novel, &t.novel);
+    row("standard hugs", &m.standard, &t.standard);
+    row("edge cases", &m.edge_cases, &t.edge_cases);
+    for (b, a) in &m.by_behaviour {
+        if let Some(c) = t.by_behaviour.get(b) {
+            row(b, a, c);
+        }
+    }
+    let protocol = |r: &OnlineResult| {
+        r.trials
+            .iter()
+            .filter(|x| x.set == TrialSet::Protocol)
+            .map(|x| {
+                (
+                    (x.index, x.partner.clone(), x.behaviour.clone(), x.seed),
+                    x.success,
+                )
+            })
+            .collect::<BTreeMap<_, _>>()
+    };
+    let (pm, po) = (protocol(model), protocol(operator));
+    if pm.len() == po.len() && pm.keys().eq(po.keys()) {
+        let count =
+            |f: &dyn Fn(bool, bool) -> bool| pm.iter().filter(|&(k, &a)| f(a, po[k])).count();
+        let _ = writeln!(
+            o,
+            "\nTrial by trial: both succeed in {}, the model alone in {}, the operator alone in {}, \
+             neither in {} (of {}).\n",
+            count(&|a, b| a && b),
+            count(&|a, b| a && !b),
+            count(&|a, b| !a && b),
+            count(&|a, b| !a && !b),
+            pm.len()
+        );
+    } else {
+        let _ = writeln!(
+            o,
+            "\nThe two runs' protocol trials differ (partners, behaviours or seeds), so they are \
+             not compared trial by trial.\n"
+        );
+    }
+    o
+}

@@ -27,7 +27,7 @@ pub use config::{
 pub use controller::{BipController, LoopMap, Tick};
 pub use criteria::{Criterion, Geometry, Signals, Verdict, judge};
 pub use faults::{FaultMask, FaultOutcome, FaultReport, Faults, faults_markdown};
-pub use markdown::online_markdown;
+pub use markdown::{online_markdown, teacher_comparison_markdown};
 pub use partners::{OnlinePartner, population_partners, protocol_partners};
 pub use run::{ArmGap, PlannedTrial, TrialRecord, TrialRun, TrialSet, run_trial};
 pub use summary::{
