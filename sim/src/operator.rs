@@ -130,7 +130,12 @@ pub struct OperatorConfig {
     /// at the close cue and at the squeeze's start (the first arm contact). Off: the
     /// close cue's alone, from which a partner settling back into the embrace (a tall
     /// one stopped by the open arms, then pushed back by the closing ones) had
-    /// already "retreated" once the squeeze began.
+    /// already "retreated" once the squeeze began. Off by default: on the nine
+    /// paper-preset datasets of seeds 2020–2028 it lifts the operator's own reference
+    /// run from 342 to 346 of 594 trials, but the model trained on its demonstrations
+    /// falls from 345 to 337, and a partner held in the embrace who cannot step back
+    /// 8 cm is never let go (two more seed-2027 demos ran to the time limit; RESULTS.md,
+    /// session 18).
     pub retreat_from_squeeze: bool,
     /// Time to open the arms back to the open posture on release (s).
     pub open_duration_s: f64,
