@@ -542,8 +542,8 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
 }
 
 /// The model's protocol results beside the scripted operator's on the same trials (the
-/// teacher of the demos, through the same retargeter and robot): what learning from
-/// these demonstrations could reach. `operator_dir` is where the operator's files are,
+/// teacher of the demos, through the same retargeter and robot), as a reference for
+/// what the demonstrations showed. `operator_dir` is where the operator's files are,
 /// relative to the report.
 pub fn teacher_comparison_markdown(
     model: &OnlineResult,
@@ -556,9 +556,9 @@ pub fn teacher_comparison_markdown(
         o,
         "The demonstrations' teacher — the scripted operator driving the same retargeter and \
          robot — judged by the same criteria on the same protocol trials (`hugbench online \
-         --controller operator`; files in `{operator_dir}/`). It is the reference for what \
-         learning from these demonstrations can reach on this robot: where both fail, the \
-         teacher did not show the model how.\n"
+         --controller operator`; files in `{operator_dir}/`). It is the reference the model \
+         learned from: where both fail, the demonstrations did not show how; where only the \
+         model succeeds, it did better than its teacher.\n"
     );
     let (m, t) = (&model.success_rate, &operator.success_rate);
     let _ = writeln!(o, "| trials | model | scripted operator |\n|---|---|---|");
