@@ -137,6 +137,10 @@ pub struct OperatorConfig {
     /// 8 cm is never let go (two more seed-2027 demos ran to the time limit; RESULTS.md,
     /// session 18).
     pub retreat_from_squeeze: bool,
+    /// Lowers the open and tight embraces by turning joint 1 (the shoulder's raise)
+    /// this far back towards rest in both (rad, 0–0.6): the close then sweeps lower
+    /// than head height. 0: the postures [`OPEN_LEFT`] and [`TIGHT_LEFT`] as they are.
+    pub embrace_lower_rad: f64,
     /// Time to open the arms back to the open posture on release (s).
     pub open_duration_s: f64,
     /// Time to lower the arms from the open posture to rest (s).
@@ -165,6 +169,7 @@ impl Default for OperatorConfig {
             steady_pressure_s: 1.5,
             retreat_margin_m: 0.08,
             retreat_from_squeeze: false,
+            embrace_lower_rad: 0.0,
             open_duration_s: 0.8,
             lower_duration_s: 1.0,
         }
@@ -271,6 +276,13 @@ impl OperatorConfig {
             0.0,
             2.0,
             "m",
+        )?;
+        check_range(
+            "operator.embrace_lower_rad",
+            self.embrace_lower_rad,
+            0.0,
+            0.6,
+            "rad",
         )?;
         check_range(
             "operator.open_duration_s",
@@ -403,6 +415,12 @@ fn both_arms(left: [f64; 6]) -> [[f64; 6]; 2] {
     [left, r]
 }
 
+/// A left-arm embrace with joint 1 turned `by` rad back towards rest (lower).
+fn lowered(mut left: [f64; 6], by: f64) -> [f64; 6] {
+    left[0] += by * (REST_LEFT[0] - left[0]).signum();
+    left
+}
+
 fn lerp6(a: &[f64; 6], b: &[f64; 6], s: f64) -> [f64; 6] {
     std::array::from_fn(|i| a[i] + (b[i] - a[i]) * s)
 }
@@ -476,8 +494,8 @@ impl ScriptedOperator {
             agg,
             rng,
             rest,
-            open: both_arms(OPEN_LEFT),
-            tight: both_arms(TIGHT_LEFT),
+            open: both_arms(lowered(OPEN_LEFT, cfg.embrace_lower_rad)),
+            tight: both_arms(lowered(TIGHT_LEFT, cfg.embrace_lower_rad)),
             phase: OperatorPhase::Idle,
             phase_start_s: 0.0,
             pending: None,

@@ -431,3 +431,54 @@ fn a_partner_settling_back_before_the_squeeze_has_not_retreated() {
         "release at {release}, squeeze at {squeeze}"
     );
 }
+
+/// `embrace_lower_rad` turns joint 1 of the open and tight embraces back towards rest
+/// on both arms and leaves every other joint as it was.
+#[test]
+fn a_lowered_embrace_differs_only_in_the_shoulder_raise() {
+    let model = RobotModel::builtin().expect("model");
+    let base = OperatorConfig {
+        style_spread: 0.0,
+        embrace_lower_rad: 0.0,
+        ..OperatorConfig::default()
+    };
+    let lower = OperatorConfig {
+        embrace_lower_rad: 0.2,
+        ..base.clone()
+    };
+    // The reference posture once the arms are open (the partner is still walking in:
+    // at 2.5 s it is 0.75 m away, before the close cue).
+    let open_q = |cfg: &OperatorConfig| {
+        let mut op = ScriptedOperator::new(&model, cfg, 5).expect("operator");
+        let trace = script(&model, &mut op, 2.5, 0);
+        let (t, phase, _, q) = *trace.last().expect("frames");
+        assert_eq!(phase, OperatorPhase::Open, "at {t} s");
+        q
+    };
+    let (a, b) = (open_q(&base), open_q(&lower));
+    let rest = robots::REST_LEFT[0];
+    for arm in 0..2 {
+        let j1 = 6 * arm;
+        // Both arms raise j1 away from rest (the right arm mirrored): lowering brings
+        // it 0.2 rad nearer.
+        assert!(
+            ((a[j1] - b[j1]).abs() - 0.2).abs() < 1e-9,
+            "arm {arm}: {} vs {}",
+            a[j1],
+            b[j1]
+        );
+        let mirrored_rest = if arm == 0 { rest } else { -rest };
+        assert!((b[j1] - mirrored_rest).abs() < (a[j1] - mirrored_rest).abs());
+        for k in 1..6 {
+            assert_eq!(a[j1 + k], b[j1 + k], "arm {arm} joint {}", k + 1);
+        }
+    }
+    let e = OperatorConfig {
+        embrace_lower_rad: 0.7,
+        ..base
+    }
+    .validate()
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("embrace_lower_rad"), "{e}");
+}
