@@ -139,7 +139,11 @@ pub struct OperatorConfig {
     pub retreat_from_squeeze: bool,
     /// Lowers the open and tight embraces by turning joint 1 (the shoulder's raise)
     /// this far back towards rest in both (rad, 0–0.6): the close then sweeps lower
-    /// than head height. 0: the postures [`OPEN_LEFT`] and [`TIGHT_LEFT`] as they are.
+    /// than head height. 0 (default): the postures [`OPEN_LEFT`] and [`TIGHT_LEFT`] as
+    /// they are. Measured at 0.2 on the nine paper-preset datasets of seeds 2020–2028
+    /// (RESULTS.md, session 18): the operator's own reference run gains (342 → 387 of
+    /// 594; comfort failures 112 → 61), but the model trained on its demonstrations
+    /// loses on every dataset (345 → 304; `safety` failures 85 → 122).
     pub embrace_lower_rad: f64,
     /// Time to open the arms back to the open posture on release (s).
     pub open_duration_s: f64,
