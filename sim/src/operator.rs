@@ -127,11 +127,11 @@ pub struct OperatorConfig {
     /// Partner moving this far beyond its contact distance also means release (m).
     pub retreat_margin_m: f64,
     /// The contact distance of the retreat cue is the larger of the partner's distance
-    /// at the close cue and at the squeeze's start (the first arm contact). Off: the
-    /// close cue's alone, from which a partner settling back into the embrace (a tall
-    /// one stopped by the open arms, then pushed back by the closing ones) had
-    /// already "retreated" once the squeeze began. Off by default: on the nine
-    /// paper-preset datasets of seeds 2020–2028 it lifts the operator's own reference
+    /// at the close cue and at the squeeze's start (the first arm contact). Off (the
+    /// default): the close cue's alone, from which a partner settling back into the
+    /// embrace (a tall one stopped by the open arms, then pushed back by the closing
+    /// ones) has already "retreated" once the squeeze began. It stays off because on
+    /// the nine paper-preset datasets of seeds 2020–2028 it lifts the operator's own reference
     /// run from 342 to 346 of 594 trials, but the model trained on its demonstrations
     /// falls from 345 to 337, and a partner held in the embrace who cannot step back
     /// 8 cm is never let go (two more seed-2027 demos ran to the time limit; RESULTS.md,
