@@ -72,18 +72,12 @@ pub fn online_stage(
     source: &DataSource,
     common: &Common,
 ) -> anyhow::Result<(OnlineSection, String, Option<crate::online::OnlineResult>)> {
-    let mut command = format!(
-        "hugbench online --data {} --out {} --seed {}",
-        data.display(),
-        out.display(),
-        common.seed()
-    );
-    if population > 0 {
-        command.push_str(&format!(" --population {population}"));
-    }
-    if let Some(c) = &common.config {
-        command.push_str(&format!(" --config {}", c.display()));
-    }
+    let extra = if population > 0 {
+        format!(" --population {population}")
+    } else {
+        String::new()
+    };
+    let command = online_command(data, out, &extra, common);
     if *source == DataSource::Synthetic {
         return Ok((
             OnlineSection::NotRun {
@@ -108,6 +102,20 @@ pub fn online_stage(
     ))
 }
 
+/// The stand-alone `hugbench online` command of a stage, with `extra` arguments.
+fn online_command(data: &Path, out: &Path, extra: &str, common: &Common) -> String {
+    let mut command = format!(
+        "hugbench online --data {} --out {} --seed {}{extra}",
+        data.display(),
+        out.display(),
+        common.seed()
+    );
+    if let Some(c) = &common.config {
+        command.push_str(&format!(" --config {}", c.display()));
+    }
+    command
+}
+
 /// The teacher's reference: the scripted operator on the model's protocol trials (no
 /// population: it is the model's generalisation figure), written into `out`; returns
 /// the report subsection and the stand-alone command.
@@ -118,15 +126,7 @@ fn operator_stage(
     model: &crate::online::OnlineResult,
     common: &Common,
 ) -> anyhow::Result<(String, String)> {
-    let mut command = format!(
-        "hugbench online --data {} --out {} --seed {} --controller operator",
-        data.display(),
-        out.display(),
-        common.seed()
-    );
-    if let Some(c) = &common.config {
-        command.push_str(&format!(" --config {}", c.display()));
-    }
+    let command = online_command(data, out, " --controller operator", common);
     let mut cfg: crate::online::OnlineConfig = common.config_section("online")?;
     cfg.controller = "operator".into();
     cfg.validate()?;

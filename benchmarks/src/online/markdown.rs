@@ -588,17 +588,20 @@ pub fn teacher_comparison_markdown(
             .collect::<BTreeMap<_, _>>()
     };
     let (pm, po) = (protocol(model), protocol(operator));
-    if pm.len() == po.len() && pm.keys().eq(po.keys()) {
-        let count =
-            |f: &dyn Fn(bool, bool) -> bool| pm.iter().filter(|&(k, &a)| f(a, po[k])).count();
+    if pm.keys().eq(po.keys()) {
+        // [both, model only, operator only, neither]
+        let mut n = [0usize; 4];
+        for (a, b) in pm.values().zip(po.values()) {
+            n[usize::from(!a) * 2 + usize::from(!b)] += 1;
+        }
         let _ = writeln!(
             o,
             "\nTrial by trial: both succeed in {}, the model alone in {}, the operator alone in {}, \
              neither in {} (of {}).\n",
-            count(&|a, b| a && b),
-            count(&|a, b| a && !b),
-            count(&|a, b| !a && b),
-            count(&|a, b| !a && !b),
+            n[0],
+            n[1],
+            n[2],
+            n[3],
             pm.len()
         );
     } else {
