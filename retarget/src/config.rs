@@ -130,6 +130,17 @@ pub struct RetargetConfig {
     /// (`benchmarks::online::ONLINE_KD_PER_TORQUE`) relieves instead; so it is not the
     /// default.
     pub yield_beyond_rate_limit: bool,
+    /// A channel is in contact only when its most loaded pad reads more than
+    /// `dead_band_raw` above its least loaded one, and in contact its pads steer by
+    /// their reading above that least one. A channel's pads tile one link all round,
+    /// so a body pressing from one side loads some more than others, while the foam
+    /// the robot's own joint flexion squeezes (`sim::sensor::SelfDeformation`: the
+    /// hand's at a bent wrist, the elbow crease's, the shoulder's) loads all of them
+    /// alike. Off by default: contact is any reading above `dead_band_raw`, so such a
+    /// uniform reading counts as contact, and the pads' normals, pointing all round,
+    /// cancel in the channel's row (in the cylinder rig's closing reference the four
+    /// hand pads read 3–5 raw from the wrist alone and the hand never approaches).
+    pub contact_above_common_mode: bool,
     /// Vertical embrace axis (x, y in the torso/world frame, m): where the partner's
     /// torso is expected. Before contact, each channel presses with its pads that
     /// face this axis (pads tile each link all around, so "inward" needs a target).
@@ -164,6 +175,7 @@ impl Default for RetargetConfig {
             hand_hold_in_offsets: true,
             hand_step_projection: false,
             yield_beyond_rate_limit: false,
+            contact_above_common_mode: false,
         }
     }
 }

@@ -192,19 +192,24 @@ fn hand_point(pads: &ChannelPads) -> Result<(usize, Point3<f64>)> {
     Ok((link, Point3::from(sum / n as f64)))
 }
 
-/// Weights of a channel's pads in its task row. In contact: each pad's reading, so
-/// only the loaded pads steer. Before contact: cos² of the angle between the pad's
+/// Weights of a channel's pads in its task row. In contact: each pad's reading above
+/// `floor`, so only the loaded pads steer. Before contact: cos² of the angle between the pad's
 /// outward normal and the horizontal direction to the embrace axis (pads facing away
 /// get 0); if none faces it, the pad closest to facing it alone.
 fn pad_weights(
     pads: &ChannelPads,
     pad_poses: &[nalgebra::Isometry3<f64>],
     measured: &[f64],
+    floor: f64,
     contact: bool,
     axis: &[f64; 2],
 ) -> Vec<f64> {
     if contact {
-        return pads.sensors.iter().map(|&s| measured[s].max(0.0)).collect();
+        return pads
+            .sensors
+            .iter()
+            .map(|&s| (measured[s] - floor).max(0.0))
+            .collect();
     }
     let cosines: Vec<f64> = pad_poses
         .iter()
@@ -584,7 +589,14 @@ impl Retargeter {
                 let r = input.reference_force[c];
                 let m = channel_force[c];
                 let wants = r > db;
-                let contact = m > db;
+                // `contact_above_common_mode`: what all the channel's pads read alike
+                // is the robot's own foam, not a body.
+                let floor = if cfg.contact_above_common_mode {
+                    self.pads[c].floor(measured)
+                } else {
+                    0.0
+                };
+                let contact = m - floor > db;
                 any_wants |= wants;
                 any_contact |= contact;
                 let speed = if arm_capped[arm] {
@@ -612,7 +624,7 @@ impl Retargeter {
                 let pad_poses: Vec<_> = (0..pads.sensors.len())
                     .map(|j| poses[pads.links[j]] * pads.poses[j])
                     .collect();
-                let weights = pad_weights(pads, &pad_poses, measured, contact, &axis);
+                let weights = pad_weights(pads, &pad_poses, measured, floor, contact, &axis);
                 let mut row = RowVector6::zeros();
                 let mut weight_sum = 0.0;
                 for (j, &w) in weights.iter().enumerate() {

@@ -28,6 +28,14 @@ impl ChannelPads {
             .map(|&s| measured[s])
             .fold(0.0, f64::max)
     }
+
+    /// Reading of the channel's least loaded pad (raw counts).
+    pub fn floor(&self, measured: &[f64]) -> f64 {
+        self.sensors
+            .iter()
+            .map(|&s| measured[s])
+            .fold(f64::INFINITY, f64::min)
+    }
 }
 
 /// Gathers the pads of all 8 channels; every channel must have at least one pad on a

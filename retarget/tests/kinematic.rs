@@ -303,6 +303,56 @@ fn reference_force_without_contact_wraps_towards_the_embrace_axis() {
     assert_eq!(out.targets[6..], r0[6..]);
 }
 
+/// With `contact_above_common_mode`, a channel whose pads all read alike (the robot's
+/// own foam, squeezed by its joints) is not in contact: asked for force, the hand
+/// approaches the embrace axis as if it read nothing. Without it the uniform reading
+/// counts as contact, the four pads' normals cancel in the row, and the hand hardly
+/// moves. A pad reading more than the others is still contact either way.
+#[test]
+fn a_reading_all_pads_share_is_not_contact_with_the_common_mode_option() {
+    let model = model();
+    let q0 = model.rest_q();
+    let hand = model.channel_sensors(robots::Channel::ALL[0]);
+    let axis = RetargetConfig::default().embrace_axis_m;
+    let to_axis = |p: Point3<f64>| ((p.x - axis[0]).powi(2) + (p.y - axis[1]).powi(2)).sqrt();
+    let (p0, _) = channel_centre(&model, &q0, 0);
+    let closing = |common_mode: bool, readings: &[f64]| {
+        let cfg = RetargetConfig {
+            contact_above_common_mode: common_mode,
+            ..RetargetConfig::default()
+        };
+        let mut ctl = Retargeter::new(&model, cfg).expect("ctl");
+        let mut inp = input(&model, &q0);
+        inp.reference_force[0] = 30.0; // left hand
+        for (&s, &r) in hand.iter().zip(readings) {
+            inp.measured[s] = r;
+        }
+        let out = run_kinematic(&model, &mut ctl, &mut inp, 5);
+        assert_eq!(out.mode[0], Mode::TrackForce);
+        let (p1, _) = channel_centre(&model, &inp.q, 0);
+        to_axis(p0) - to_axis(p1)
+    };
+    let untouched = closing(true, &[0.0; 4]);
+    let uniform = [4.0; 4];
+    let with_option = closing(true, &uniform);
+    let without = closing(false, &uniform);
+    println!(
+        "free {untouched:.4} m, uniform with the option {with_option:.4} m, without {without:.4} m"
+    );
+    assert!(untouched > 0.005, "{untouched}");
+    assert_relative_eq!(with_option, untouched, epsilon = 1e-12);
+    assert!(
+        without.abs() < 0.2 * untouched,
+        "without the option the hand closed in by {without} m (free approach {untouched} m)"
+    );
+    // One pad over the others is contact: the approach speed no longer applies.
+    let one_side = closing(true, &[4.0, 4.0, 20.0, 4.0]);
+    assert!(
+        (one_side - untouched).abs() > 1e-4,
+        "{one_side} vs {untouched}"
+    );
+}
+
 /// With `approach_full_force_raw` set, a channel asking a quarter of that force
 /// approaches at a quarter of the speed (free space, so the solve is linear in the
 /// commanded speed); at or above it, at the full speed, as without the option.

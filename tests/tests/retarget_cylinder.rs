@@ -93,8 +93,9 @@
 //! 0.90 s), nothing settles; the hands touch but stay 17–43 raw short (max reading
 //! 200 raw on 0.25 m).
 //!
-//! Run with `--include-ignored --nocapture` for the figures; `RETARGET_TRACE=1`
-//! prints a trace (channels, modes, the left arm's reference / target / joints /
+//! Run with `--include-ignored --nocapture` for the figures; `RETARGET_CONFIG=FILE`
+//! (TOML) overrides fields of each test's controller config; `RETARGET_TRACE=N`
+//! prints every N-th tick of a trace (channels, modes, the left arm's reference / target / joints /
 //! offsets and pad gaps to the cylinder, the right arm's force offset and hand-hold
 //! component).
 
@@ -304,21 +305,25 @@ struct Sample {
     max_raw: f64,
 }
 
-/// Runs the protocol; with `RETARGET_TRACE` set, prints every 6th tick.
+/// Runs the protocol; with `RETARGET_TRACE` set, prints a trace.
 fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> Vec<Sample> {
-    let trace_env = std::env::var_os("RETARGET_TRACE").is_some();
+    // `RETARGET_TRACE=N` traces every N-th tick (any other value: every 6th).
+    let trace_every = std::env::var("RETARGET_TRACE")
+        .ok()
+        .map(|v| v.parse::<usize>().unwrap_or(6).max(1));
     let model = RobotModel::builtin().expect("model");
     let q0 = reference_posture(&model, reference_motion, 0.0);
     let mut world = RobotWorld::with_q(&model, &SimConfig::default(), &q0).expect("world");
     add_cylinder(&mut world, &model, diameter);
     let mut sensors = SensorModel::new(&model, &SensorConfig::default()).expect("sensors");
     let mut rng = ChaCha8Rng::seed_from_u64(0x5e7a_0000 + (diameter * 1000.0) as u64);
-    let mut ctl = Retargeter::new(&model, config.clone()).expect("controller");
+    let config = with_env_overrides(config);
+    let mut ctl = Retargeter::new(&model, config).expect("controller");
     let commanded = model.commanded_dofs();
     let ticks = (END_S / SAMPLE_DT).round() as usize;
     let mut out = Vec::with_capacity(ticks);
     for tick in 0..ticks {
-        let trace = trace_env && tick % 6 == 0;
+        let trace = trace_every.is_some_and(|n| tick % n == 0);
         for _ in 0..SUBSTEPS {
             world.step();
         }
@@ -366,7 +371,25 @@ fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> V
             let gaps: Vec<f64> = (0..4)
                 .map(|c| round(pad_gap(&model, &poses, Channel::ALL[c], diameter)))
                 .collect();
-            println!("     left pad gaps to the cylinder (m): {gaps:?}");
+            let hand_link =
+                |c: usize| model.sensors()[model.channel_sensors(Channel::ALL[c])[0]].link;
+            let shape = |c: usize| {
+                retarget::hands::HandShape::of_link(
+                    &model,
+                    hand_link(c),
+                    nalgebra::Point3::origin(),
+                )
+            };
+            let hands = retarget::hands::clearance(&shape(0), &shape(4), &poses);
+            let left_hand: Vec<u8> = model
+                .channel_sensors(Channel::ALL[0])
+                .iter()
+                .map(|&s| raw[s])
+                .collect();
+            println!(
+                "     left pad gaps to the cylinder (m): {gaps:?}; hands' clearance {:.3} m; left hand pads {left_hand:?}",
+                hands
+            );
         }
         world.set_targets(&o.targets).expect("targets");
         out.push(Sample {
@@ -377,6 +400,24 @@ fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> V
         });
     }
     out
+}
+
+/// `config` with the fields set in the TOML file `RETARGET_CONFIG` replaced (as
+/// for `benchmarks/examples/replay_retarget.rs`, but over each test's own config): a
+/// diagnostic for trying gains on the rig without editing it.
+fn with_env_overrides(config: &RetargetConfig) -> RetargetConfig {
+    let Some(path) = std::env::var_os("RETARGET_CONFIG") else {
+        return config.clone();
+    };
+    let text = std::fs::read_to_string(&path).expect("RETARGET_CONFIG: unreadable file");
+    let overrides: toml::Table = text.parse().expect("RETARGET_CONFIG: not TOML");
+    let mut table = toml::Value::try_from(config).expect("config as TOML");
+    let fields = table.as_table_mut().expect("a table");
+    fields.extend(overrides);
+    // `RetargetConfig` denies unknown fields, so a misspelt override fails here.
+    let config: RetargetConfig = table.try_into().expect("RETARGET_CONFIG: invalid field");
+    config.validate().expect("RETARGET_CONFIG: invalid config");
+    config
 }
 
 struct ChannelResult {
