@@ -140,6 +140,12 @@ pub struct RetargetConfig {
     /// uniform reading counts as contact, and the pads' normals, pointing all round,
     /// cancel in the channel's row (in the cylinder rig's closing reference the four
     /// hand pads read 3–5 raw from the wrist alone and the hand never approaches).
+    /// Online it costs (`[online.episode.retarget]`, demos unchanged, seeds 2020 /
+    /// 2021 / 2022: 39 / 38 / 35 of 66 against 38 / 54 / 43): the arm parts whose
+    /// foam the embrace squeezes (upper arms, proximal forearms) then approach the
+    /// partner at the approach speed instead of standing still, and on seed 2021 the
+    /// trials it loses fail release (7), comfort (6) and safety (6; up to 255 raw on
+    /// a distal forearm). So it stays off (retarget/NOTES.md, session 19).
     pub contact_above_common_mode: bool,
     /// Vertical embrace axis (x, y in the torso/world frame, m): where the partner's
     /// torso is expected. Before contact, each channel presses with its pads that

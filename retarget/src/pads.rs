@@ -6,6 +6,10 @@ use robots::{Channel, RobotModel, Side};
 
 use crate::error::{Error, Result};
 
+/// Fewest pads a channel needs for [`ChannelPads::floor`] to be taken as its common
+/// reading (the built-in robot has 4 or 5 per channel).
+pub const COMMON_MODE_MIN_PADS: usize = 3;
+
 /// Pads of one operator channel.
 #[derive(Debug, Clone)]
 pub struct ChannelPads {
@@ -29,8 +33,13 @@ impl ChannelPads {
             .fold(0.0, f64::max)
     }
 
-    /// Reading of the channel's least loaded pad (raw counts).
+    /// Reading of the channel's least loaded pad (raw counts): what its pads all read
+    /// alike. 0 for a channel of fewer than [`COMMON_MODE_MIN_PADS`] pads, which
+    /// cannot tile a link all round (a body pressing one side of it may load them all).
     pub fn floor(&self, measured: &[f64]) -> f64 {
+        if self.sensors.len() < COMMON_MODE_MIN_PADS {
+            return 0.0;
+        }
         self.sensors
             .iter()
             .map(|&s| measured[s])
