@@ -93,6 +93,15 @@
 //! 0.90 s), nothing settles; the hands touch but stay 17–43 raw short (max reading
 //! 200 raw on 0.25 m).
 //!
+//! Two limits under these figures (retarget/NOTES.md, session 19): at the closing
+//! reference's bent wrist the hand foam reads 3–5 raw on all four hand pads with the
+//! hand off the cylinder, which the default controller takes as contact (the opt-in
+//! `contact_above_common_mode` does not; with it the 0.45 m hands touch and the
+//! 0.45 m operator blend with the hand hold releases within 1 s, but nothing
+//! settles); and the wrist motors (joints 5 and 6, 3 N·m each) cannot hold 50 raw
+//! (15 N) on most of a hand pad: at its centre that takes 3.1 N·m on joint 6, at its
+//! far end 5.1 N·m.
+//!
 //! Run with `--include-ignored --nocapture` for the figures; `RETARGET_CONFIG=FILE`
 //! (TOML) overrides fields of each test's controller config; `RETARGET_TRACE=N`
 //! prints every N-th tick of a trace (channels, modes, the left arm's reference / target / joints /
