@@ -353,6 +353,26 @@ fn a_reading_all_pads_share_is_not_contact_with_the_common_mode_option() {
     );
 }
 
+/// The common reading is the least loaded pad's, and only for a channel whose pads
+/// can tile a link all round (3 or more): with two, a body on one side may load both.
+#[test]
+fn a_channel_floor_is_its_least_loaded_pad_when_it_has_three_or_more() {
+    let model = model();
+    let pads = channel_pads(&model).expect("pads");
+    let hand = &pads[0];
+    assert!(hand.sensors.len() >= retarget::pads::COMMON_MODE_MIN_PADS);
+    let mut measured = [0.0; SENSOR_COUNT];
+    for (i, &s) in hand.sensors.iter().enumerate() {
+        measured[s] = 4.0 + i as f64;
+    }
+    assert_eq!(hand.floor(&measured), 4.0);
+    let mut two = hand.clone();
+    two.sensors.truncate(2);
+    two.links.truncate(2);
+    two.poses.truncate(2);
+    assert_eq!(two.floor(&measured), 0.0);
+}
+
 /// With `approach_full_force_raw` set, a channel asking a quarter of that force
 /// approaches at a quarter of the speed (free space, so the solve is linear in the
 /// commanded speed); at or above it, at the full speed, as without the option.
