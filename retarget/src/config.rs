@@ -145,7 +145,10 @@ pub struct RetargetConfig {
     /// foam the embrace squeezes (upper arms, proximal forearms) then approach the
     /// partner at the approach speed instead of standing still, and on seed 2021 the
     /// trials it loses fail release (7), comfort (6) and safety (6; up to 255 raw on
-    /// a distal forearm). So it stays off (retarget/NOTES.md, session 19).
+    /// a distal forearm). So it stays off (retarget/NOTES.md, session 19). Left out
+    /// of the serialised config while off, so datasets generated before it existed
+    /// keep their config fingerprint and are reused.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub contact_above_common_mode: bool,
     /// Vertical embrace axis (x, y in the torso/world frame, m): where the partner's
     /// torso is expected. Before contact, each channel presses with its pads that
@@ -295,6 +298,26 @@ mod tests {
             Err(Error::Config { field, .. }) => Some(field),
             _ => None,
         }
+    }
+
+    /// Off, `contact_above_common_mode` is left out of the serialised config (the
+    /// datasets' fingerprint), and a config without it reads back as off.
+    #[test]
+    fn the_common_mode_option_is_serialised_only_when_on() {
+        let off = RetargetConfig::default();
+        let text = serde_json::to_string(&off).unwrap();
+        assert!(!text.contains("contact_above_common_mode"), "{text}");
+        assert_eq!(serde_json::from_str::<RetargetConfig>(&text).unwrap(), off);
+        let on = RetargetConfig {
+            contact_above_common_mode: true,
+            ..RetargetConfig::default()
+        };
+        let text = serde_json::to_string(&on).unwrap();
+        assert!(
+            text.contains("\"contact_above_common_mode\":true"),
+            "{text}"
+        );
+        assert_eq!(serde_json::from_str::<RetargetConfig>(&text).unwrap(), on);
     }
 
     #[test]
