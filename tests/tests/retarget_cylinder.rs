@@ -321,6 +321,7 @@ fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> V
         .ok()
         .map(|v| v.parse::<usize>().unwrap_or(6).max(1));
     let model = RobotModel::builtin().expect("model");
+    let hands = hand_shapes(&model);
     let q0 = reference_posture(&model, reference_motion, 0.0);
     let mut world = RobotWorld::with_q(&model, &SimConfig::default(), &q0).expect("world");
     add_cylinder(&mut world, &model, diameter);
@@ -380,24 +381,14 @@ fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> V
             let gaps: Vec<f64> = (0..4)
                 .map(|c| round(pad_gap(&model, &poses, Channel::ALL[c], diameter)))
                 .collect();
-            let hand_link =
-                |c: usize| model.sensors()[model.channel_sensors(Channel::ALL[c])[0]].link;
-            let shape = |c: usize| {
-                retarget::hands::HandShape::of_link(
-                    &model,
-                    hand_link(c),
-                    nalgebra::Point3::origin(),
-                )
-            };
-            let hands = retarget::hands::clearance(&shape(0), &shape(4), &poses);
+            let clearance = retarget::hands::clearance(&hands[0], &hands[1], &poses);
             let left_hand: Vec<u8> = model
                 .channel_sensors(Channel::ALL[0])
                 .iter()
                 .map(|&s| raw[s])
                 .collect();
             println!(
-                "     left pad gaps to the cylinder (m): {gaps:?}; hands' clearance {:.3} m; left hand pads {left_hand:?}",
-                hands
+                "     left pad gaps to the cylinder (m): {gaps:?}; hands' clearance {clearance:.3} m; left hand pads {left_hand:?}"
             );
         }
         world.set_targets(&o.targets).expect("targets");
@@ -409,6 +400,15 @@ fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> V
         });
     }
     out
+}
+
+/// The two hands' padded capsules (left, right), as the controller's hand check sees
+/// them.
+fn hand_shapes(model: &RobotModel) -> [retarget::hands::HandShape; 2] {
+    [0, 4].map(|c| {
+        let link = model.sensors()[model.channel_sensors(Channel::ALL[c])[0]].link;
+        retarget::hands::HandShape::of_link(model, link, nalgebra::Point3::origin())
+    })
 }
 
 /// `config` with the fields set in the TOML file `RETARGET_CONFIG` replaced (as
@@ -684,11 +684,7 @@ fn closing_reference_is_mid_sized() {
         assert!(gaps[0] > 0.05, "{}: {gaps:?}", ch.name());
     }
     let config = RetargetConfig::default();
-    let hand_link = |c: usize| model.sensors()[model.channel_sensors(Channel::ALL[c])[0]].link;
-    let shapes = [
-        retarget::hands::HandShape::of_link(&model, hand_link(0), nalgebra::Point3::origin()),
-        retarget::hands::HandShape::of_link(&model, hand_link(4), nalgebra::Point3::origin()),
-    ];
+    let shapes = hand_shapes(&model);
     let min_clearance = (0..=40)
         .map(|i| {
             let poses = model
