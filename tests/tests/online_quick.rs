@@ -216,6 +216,9 @@ fn hold_and_approach_velocity(run: &TrialRun) -> (f64, f64) {
     (mean(s + 1.0, e), mean(w, s))
 }
 
+/// The paper preset's model does halt the phase by the end of the hold, where the
+/// paper's Fig. 7 looks (`online_paper.rs`, which passes); this quick-preset version,
+/// stricter (the mean over the hold), documents what the 12-member model does.
 #[test]
 #[ignore = "fails on the system as built (contact criteria without self-deformation, hand pads \
             over the fingertips, joints on 16 x 0.01 Gaussians, online keypoint floor 3e3, \
