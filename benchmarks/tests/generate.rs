@@ -33,10 +33,21 @@ fn run_with(
     keep: &KeepCriterion,
 ) -> benchmarks::generate::GenerateReport {
     let model = robots::RobotModel::builtin().expect("model");
+    run_on(&model, dir, seed, jobs, record, keep)
+}
+
+fn run_on(
+    model: &robots::RobotModel,
+    dir: &Path,
+    seed: u64,
+    jobs: usize,
+    record: bool,
+    keep: &KeepCriterion,
+) -> benchmarks::generate::GenerateReport {
     let pool = benchmarks::jobs::pool(Some(jobs)).expect("pool");
     let r = generate_with(
         dir,
-        &model,
+        model,
         &tiny(seed),
         keep,
         GenerateOptions { record },
@@ -197,4 +208,50 @@ fn a_changed_keep_criterion_applies_to_reused_demos() {
         assert_eq!(a.sensors, b.sensors, "{}: arrays unchanged", b.id);
         assert_eq!(a.joints, b.joints, "{}: arrays unchanged", b.id);
     }
+}
+
+/// Demos simulated with another robot description are not reused: editing a pad in
+/// the sensor manifest (README, "the sensor layout") regenerates the dataset, and an
+/// online run on the old data would say so.
+#[test]
+fn demos_of_another_robot_description_are_simulated_again() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let dir = tmp.path().join("d");
+    let builtin = robots::RobotModel::builtin().expect("model");
+    let moved = robots::model::BUILTIN_MANIFEST.replacen(
+        "xyz = [0.078000000, 0.000000000, 0.205000000]",
+        "xyz = [0.078000000, 0.000000000, 0.205100000]",
+        1,
+    );
+    let edited = robots::RobotModel::from_strs(robots::model::BUILTIN_URDF, "u", &moved, "m")
+        .expect("edited");
+    let keep = KeepCriterion::default();
+    let r = run_on(&builtin, &dir, 6, 2, false, &keep);
+    assert_eq!((r.reused, r.demos), (0, 3));
+    let first = dataset::load_dataset(&dir).expect("load");
+    for d in &first.demos {
+        assert_eq!(
+            d.meta["robot_fingerprint"],
+            builtin.fingerprint(),
+            "{}",
+            d.id
+        );
+    }
+    assert_eq!(dataset::robot_mismatch(&first, &builtin), None);
+    let w = dataset::robot_mismatch(&first, &edited).expect("the edited robot differs");
+    assert!(w.starts_with("3 of the dataset's 3 demos"), "{w}");
+    // Same seed and settings, edited robot: nothing reused.
+    let r = run_on(&edited, &dir, 6, 2, false, &keep);
+    assert_eq!(r.reused, 0);
+    let second = dataset::load_dataset(&dir).expect("load");
+    for d in &second.demos {
+        assert_eq!(
+            d.meta["robot_fingerprint"],
+            edited.fingerprint(),
+            "{}",
+            d.id
+        );
+    }
+    // And with it again, all reused.
+    assert_eq!(run_on(&edited, &dir, 6, 2, false, &keep).reused, 3);
 }

@@ -17,5 +17,5 @@ pub use channel::{ArmPart, Channel, Side};
 pub use error::{Error, Result};
 pub use model::{
     Collision, DOF, EMBRACE_LEFT, GROUP_COUNT, Joint, JointLimits, Link, REST_LEFT, RobotModel,
-    SENSOR_COUNT, SensorSpec, Shape, mirror_arm_q,
+    SENSOR_COUNT, SensorSpec, Shape, fingerprint, mirror_arm_q,
 };

@@ -106,6 +106,19 @@ pub struct RobotModel {
     pub(crate) sensors: Vec<SensorSpec>,
     pub(crate) groups: Vec<String>,
     pub(crate) root: usize,
+    /// [`fingerprint`] of the URDF and manifest text the model was parsed from.
+    pub(crate) fingerprint: String,
+}
+
+/// FNV-1a 64 of `text`, as 16 hex digits: a stable fingerprint (not a secure hash)
+/// for telling whether two descriptions, configs or files are the same.
+pub fn fingerprint(text: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
 }
 
 impl RobotModel {
@@ -155,7 +168,15 @@ impl RobotModel {
             sensors,
             groups,
             root: kin.root,
+            fingerprint: fingerprint(&format!("{urdf}\u{0}{manifest}")),
         })
+    }
+
+    /// [`fingerprint`] of the URDF and sensor-manifest text this model was built
+    /// from: an edited pad pose, size or link gives another value. Datasets record it,
+    /// so that demos simulated with another robot are not reused.
+    pub fn fingerprint(&self) -> &str {
+        &self.fingerprint
     }
 
     pub fn links(&self) -> &[Link] {

@@ -169,3 +169,26 @@ fn arm_pads_enclose_their_capsules() {
         }
     }
 }
+
+#[test]
+fn the_fingerprint_follows_the_description_text() {
+    let a = RobotModel::builtin().unwrap();
+    let b = RobotModel::from_strs(
+        robots::model::BUILTIN_URDF,
+        "u",
+        robots::model::BUILTIN_MANIFEST,
+        "m",
+    )
+    .unwrap();
+    assert_eq!(a.fingerprint(), b.fingerprint(), "names play no part");
+    assert_eq!(a.fingerprint().len(), 16);
+    // One pad moved by 0.1 mm.
+    let moved = robots::model::BUILTIN_MANIFEST.replacen(
+        "xyz = [0.078000000, 0.000000000, 0.205000000]",
+        "xyz = [0.078000000, 0.000000000, 0.205100000]",
+        1,
+    );
+    assert_ne!(moved, robots::model::BUILTIN_MANIFEST);
+    let c = RobotModel::from_strs(robots::model::BUILTIN_URDF, "u", &moved, "m").unwrap();
+    assert_ne!(a.fingerprint(), c.fingerprint());
+}

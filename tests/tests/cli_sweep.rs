@@ -235,6 +235,16 @@ fn online_sweep_points_equal_online_runs_on_their_datasets() {
         manifest_bytes,
         std::fs::read(data1.join("manifest.json")).unwrap()
     );
+    // The same grid under other shared settings is another sweep: refused, and the
+    // points written stay as they were (they were computed with the first settings).
+    std::fs::write(&cfg, "[online]\ntrials = [0]\n").unwrap();
+    let err = sweep(&["--out", &s(&out)]).unwrap_err();
+    assert!(
+        format!("{err:#}").contains("holds a different sweep"),
+        "{err:#}"
+    );
+    assert_eq!(before.0, stamp(&out.join("points").join("0.json")));
+    std::fs::write(&cfg, "[online]\ntrials = [0, 12]\n").unwrap();
 
     let err = sweep(&["--out", &s(&dir.path().join("x")), "--data", &s(&data1)]).unwrap_err();
     assert!(format!("{err:#}").contains("exclude each other"), "{err:#}");

@@ -153,6 +153,9 @@ pub fn online(
         &pool,
         &bar,
     )?;
+    if let Some(w) = &run.result.model.robot_mismatch {
+        eprintln!("warning: {}: {w}", data_dir.display());
+    }
     if let Some(p) = save_model {
         run.trained
             .model

@@ -100,6 +100,7 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
         anyhow::bail!("--data and --out are required to run a sweep");
     };
     let ds = crate::dataset::load_dataset(data)?;
+    let grid = grid.with_context(context(&base, &[crate::dataset::fingerprint(&ds)?])?);
     let pool = common.pool()?;
     let bar = common.progress("sweep points");
     let summary = crate::sweep::run_sweep(out, &grid, args.shard, &pool, &bar, |p| {
@@ -121,6 +122,17 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
         }
     ));
     Ok(())
+}
+
+/// The sweep's context fingerprint: the base configuration every point starts from and
+/// what identifies the data the points read (see [`crate::sweep::Grid::context`]).
+fn context(base: &impl serde::Serialize, data: &[String]) -> anyhow::Result<String> {
+    let mut text = serde_json::to_string(base).context("sweep base configuration")?;
+    for d in data {
+        text.push('\u{0}');
+        text.push_str(d);
+    }
+    Ok(robots::fingerprint(&text))
 }
 
 /// `--job online`: every point is the online protocol with the point's settings, on
@@ -208,6 +220,23 @@ fn run_online(args: &Args, common: &Common, registry: &Registry) -> anyhow::Resu
         trained_on.dedup();
         sets.insert(s, (dir, ds, trained_on));
     }
+    // Pinned to how the datasets are made (a shard generates only its own seeds'), or
+    // to the one --data.
+    let data_context = if swept_data {
+        let episode =
+            super::generate::protocol_with_seed(args.preset, None, grid.seed, common)?.episode;
+        vec![
+            args.preset.as_str().to_string(),
+            serde_json::to_string(&episode).context("episode configuration")?,
+            serde_json::to_string(&keep).context("keep criterion")?,
+            model.fingerprint().to_string(),
+        ]
+    } else {
+        sets.values()
+            .map(|(_, ds, _)| crate::dataset::fingerprint(ds))
+            .collect::<crate::Result<_>>()?
+    };
+    let grid = grid.with_context(context(&base, &data_context)?);
     let bar = common.progress("sweep points");
     let summary = crate::sweep::run_sweep(out, &grid, args.shard, &pool, &bar, |p| {
         let op = apply_point(&base, grid.seed, p)?;

@@ -39,8 +39,10 @@
 //! Only demos listed in the manifest belong to the dataset; other directories under
 //! `demos/` and dot-files (temporaries of an interrupted writer) are ignored.
 //! `meta.json` holds `id`, `participant`, `behaviour`, `kept`, `reason` (equal to the
-//! manifest entry) plus free-form fields: the partner spec, the demo's seed, and any
-//! ground-truth event times.
+//! manifest entry) plus free-form fields: the partner spec, the demo's seed, any
+//! ground-truth event times, and the fingerprints `hugbench generate` compares before
+//! reusing a demo (`config_fingerprint` of the episode settings, `partner_fingerprint`,
+//! `robot_fingerprint` of the URDF and sensor manifest, `robots::RobotModel::fingerprint`).
 //!
 //! From Python:
 //! ```python
@@ -68,6 +70,8 @@ pub use validate::{validate_demo_id, validate_manifest, validate_record};
 pub use write::{mark_incomplete, write_dataset, write_demo, write_manifest};
 
 use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
 
 /// Dataset format version written by this build (and the only one it reads).
 pub const FORMAT_VERSION: u32 = 1;
@@ -127,6 +131,40 @@ pub fn pose_dof_names() -> Vec<String> {
 /// `DIR/demos/<id>`.
 pub fn demo_dir(dir: &Path, id: &str) -> PathBuf {
     dir.join(DEMOS_DIR).join(id)
+}
+
+/// Fingerprint of `data`: its manifest and every demo's `meta.json`, which carries the
+/// demo's seed and the fingerprints of the settings, partner and robot that made it.
+pub fn fingerprint(data: &Dataset) -> Result<String> {
+    let mut text = serde_json::to_string(&data.manifest)
+        .map_err(|e| Error::arg("dataset manifest", e.to_string()))?;
+    for d in &data.demos {
+        text.push('\u{0}');
+        text.push_str(&d.meta.to_string());
+    }
+    Ok(robots::fingerprint(&text))
+}
+
+/// A warning when some of `data`'s demos record a `robot_fingerprint` other than
+/// `robot`'s: they were simulated with another URDF or sensor manifest, so a model
+/// trained on them reads pads that may sit elsewhere on this robot. Demos that record
+/// none (written before the field existed) are not counted.
+pub fn robot_mismatch(data: &Dataset, robot: &robots::RobotModel) -> Option<String> {
+    let other: Vec<&str> = data
+        .demos
+        .iter()
+        .filter_map(|d| d.meta.get("robot_fingerprint")?.as_str())
+        .filter(|f| *f != robot.fingerprint())
+        .collect();
+    let first = other.first()?;
+    Some(format!(
+        "{} of the dataset's {} demos were simulated with another robot description \
+         (robot_fingerprint {first}; this build's robot: {}): the URDF or sensor manifest \
+         changed since they were generated",
+        other.len(),
+        data.demos.len(),
+        robot.fingerprint()
+    ))
 }
 
 #[cfg(test)]

@@ -54,15 +54,7 @@ impl GenerateReport {
     }
 }
 
-/// FNV-1a 64 of a string, hex: a stable fingerprint for metadata comparison.
-pub fn fingerprint(text: &str) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    format!("{h:016x}")
-}
+use robots::fingerprint;
 
 /// The dataset's column names for `model`.
 pub fn dof_names(model: &RobotModel) -> DofNames {
@@ -93,8 +85,9 @@ fn matrix<const N: usize, T: Copy + nalgebra::Scalar>(rows: &[[T; N]]) -> DMatri
     DMatrix::from_fn(rows.len(), N, |r, c| rows[r][c])
 }
 
-/// The record of a simulated demo.
+/// The record of a simulated demo on `model`.
 pub fn demo_record(
+    model: &RobotModel,
     p: &Protocol,
     plan: &DemoPlan,
     out: &EpisodeOutput,
@@ -107,6 +100,7 @@ pub fn demo_record(
         "seed": plan.seed,
         "config_fingerprint": config_fingerprint(p)?,
         "partner_fingerprint": spec_fingerprint(&part.spec)?,
+        "robot_fingerprint": model.fingerprint(),
         "partner": serde_json::to_value(&part.spec).map_err(|e| Error::arg("partner", e.to_string()))?,
         "seen": part.seen,
         "events": serde_json::to_value(out.events).map_err(|e| Error::arg("events", e.to_string()))?,
@@ -127,8 +121,10 @@ pub fn demo_record(
     })
 }
 
-/// Whether a demo found on disk is exactly what this run would generate.
-fn reusable(p: &Protocol, plan: &DemoPlan, rec: &DemoRecord) -> Result<bool> {
+/// Whether a demo found on disk is exactly what this run would generate. A demo
+/// without a `robot_fingerprint` (written before it was recorded) is simulated again:
+/// which robot description made it is not known.
+fn reusable(model: &RobotModel, p: &Protocol, plan: &DemoPlan, rec: &DemoRecord) -> Result<bool> {
     let part = &p.participants[plan.participant];
     let m = &rec.meta;
     Ok(rec.participant == part.spec.name
@@ -138,7 +134,8 @@ fn reusable(p: &Protocol, plan: &DemoPlan, rec: &DemoRecord) -> Result<bool> {
         && m.get("config_fingerprint").and_then(Value::as_str)
             == Some(config_fingerprint(p)?.as_str())
         && m.get("partner_fingerprint").and_then(Value::as_str)
-            == Some(spec_fingerprint(&part.spec)?.as_str()))
+            == Some(spec_fingerprint(&part.spec)?.as_str())
+        && m.get("robot_fingerprint").and_then(Value::as_str) == Some(model.fingerprint()))
 }
 
 /// The episode summary stored in a demo's metadata; `None` if it is missing or does
@@ -167,7 +164,7 @@ fn one_demo(
     let recording = dataset::demo_dir(dir, &plan.id).join(dataset::RECORDING_FILE);
     // A demo is reused only with its recording when one is asked for.
     if let Ok(mut rec) = dataset::load_demo(dir, &plan.id)
-        && reusable(p, plan, &rec)?
+        && reusable(model, p, plan, &rec)?
         && (!opts.record || sim::record::Recording::read(&recording).is_ok())
         && let Some(summary) = stored_summary(&rec)
     {
@@ -189,7 +186,7 @@ fn one_demo(
     episode.record_frames |= opts.record;
     let out = run_episode(model, &part.spec, plan.behaviour, &episode, plan.seed)
         .map_err(|e| Error::arg(what(), e.to_string()))?;
-    let rec = demo_record(p, plan, &out, criterion)?;
+    let rec = demo_record(model, p, plan, &out, criterion)?;
     dataset::write_demo(dir, &rec)?;
     if opts.record
         && let Some(frames) = &out.records

@@ -57,6 +57,9 @@ pub fn online_markdown(r: &OnlineResult, fig_prefix: &str) -> String {
     let mut o = String::new();
     let s = &r.success_rate;
     let _ = writeln!(o, "# Online closed-loop evaluation\n");
+    if let Some(w) = &r.model.robot_mismatch {
+        let _ = writeln!(o, "**Warning:** {w}.\n");
+    }
     let _ = writeln!(
         o,
         "Model: {} trained on {} demonstrations of {} (state dimension {}, {} ensemble members, \

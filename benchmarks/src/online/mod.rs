@@ -194,7 +194,7 @@ pub fn run_online(
         .chain(&pop)
         .map(|r| r.record.duration_s)
         .sum();
-    let result = summary::assemble(
+    let mut result = summary::assemble(
         cfg,
         seed,
         &trained,
@@ -211,6 +211,7 @@ pub fn run_online(
         },
         geometry.back_pads(),
     )?;
+    result.model.robot_mismatch = crate::dataset::robot_mismatch(data, &robot);
     Ok(OnlineRun {
         result,
         protocol,

@@ -156,6 +156,10 @@ pub struct ModelInfo {
     pub state_dim: usize,
     pub ensemble: usize,
     pub trained_on: Vec<String>,
+    /// Set when the dataset's demos were simulated with another robot description
+    /// than the one this run drove ([`crate::dataset::robot_mismatch`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot_mismatch: Option<String>,
 }
 
 /// `online.json`.
@@ -408,6 +412,7 @@ pub(crate) fn assemble(
             state_dim: trained.model.state_dim(),
             ensemble: trained.model.ensemble_size(),
             trained_on: trained.participants.clone(),
+            robot_mismatch: None,
         },
         partners: partners.iter().chain(pop_partners).map(info).collect(),
         trials: protocol

@@ -33,6 +33,12 @@ pub struct Grid {
     pub seed: u64,
     /// Axes; the last varies fastest.
     pub axes: Vec<Axis>,
+    /// Fingerprint of what every point depends on besides its parameters (the base
+    /// configuration, the datasets and through them the robot), set by the job
+    /// ([`Grid::with_context`]): a rerun or shard with other settings or data is refused
+    /// instead of mixing its points with these. Empty: not pinned.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub context: String,
 }
 
 /// One grid point.
@@ -105,7 +111,13 @@ impl Grid {
             job: job.to_string(),
             seed,
             axes,
+            context: String::new(),
         })
+    }
+
+    /// The grid pinned to `context` (see [`Grid::context`]).
+    pub fn with_context(self, context: String) -> Grid {
+        Grid { context, ..self }
     }
 
     /// Number of points.

@@ -113,7 +113,7 @@ fn pin_grid(out: &Path, grid: &Grid) -> Result<()> {
             return Err(Error::invalid(
                 &path,
                 "grid",
-                "this directory holds a different sweep (job, seed or parameters differ); use another --out",
+                "this directory holds a different sweep (job, seed, parameters, or the settings or data every point shares differ); use another --out",
             ));
         }
         return Ok(());
