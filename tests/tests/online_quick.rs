@@ -646,3 +646,43 @@ fn the_population_table_splits_comfort_failures_by_stature() {
         .sum();
     assert_eq!(split, comfort, "{md}");
 }
+
+/// A dataset whose demos record another robot description than this build's is
+/// flagged in online.json and online.md (the run itself goes ahead: the model's inputs
+/// are the dataset's columns either way).
+#[test]
+fn a_dataset_of_another_robot_is_flagged() {
+    let f = fixture();
+    assert_eq!(
+        benchmarks::dataset::robot_mismatch(&f.data, &f.robot),
+        None,
+        "the fixture is this build's robot"
+    );
+    let mut data = f.data.clone();
+    for d in &mut data.demos {
+        d.meta["robot_fingerprint"] = "0000000000000000".into();
+    }
+    let cfg = OnlineConfig {
+        trials: vec![12],
+        ..f.cfg.clone()
+    };
+    let pool = benchmarks::jobs::pool(Some(2)).unwrap();
+    let run = online::run_online(
+        &data,
+        Some(f.trained.clone()),
+        f.partners[..1].to_vec(),
+        0,
+        &cfg,
+        SEED,
+        &pool,
+        &Silent,
+    )
+    .unwrap();
+    let w = run.result.model.robot_mismatch.as_deref().expect("flagged");
+    println!("{w}");
+    assert!(w.contains("another robot description"), "{w}");
+    let md = online::online_markdown(&run.result, "");
+    assert!(md.contains("**Warning:**"), "{md}");
+    let json = serde_json::to_value(&run.result).unwrap();
+    assert_eq!(json["model"]["robot_mismatch"], w);
+}
