@@ -22,18 +22,8 @@ fn tiny(seed: u64) -> Protocol {
 }
 
 fn run(dir: &Path, seed: u64, jobs: usize, record: bool) -> benchmarks::generate::GenerateReport {
-    run_with(dir, seed, jobs, record, &KeepCriterion::default())
-}
-
-fn run_with(
-    dir: &Path,
-    seed: u64,
-    jobs: usize,
-    record: bool,
-    keep: &KeepCriterion,
-) -> benchmarks::generate::GenerateReport {
     let model = robots::RobotModel::builtin().expect("model");
-    run_on(&model, dir, seed, jobs, record, keep)
+    run_on(&model, dir, seed, jobs, record, &KeepCriterion::default())
 }
 
 fn run_on(
@@ -179,7 +169,8 @@ fn a_changed_keep_criterion_applies_to_reused_demos() {
         min_peak_channel_raw: 0.0,
         min_both_arms_s: 0.0,
     };
-    let r = run_with(&dir, 5, 2, false, &allow);
+    let builtin = robots::RobotModel::builtin().expect("model");
+    let r = run_on(&builtin, &dir, 5, 2, false, &allow);
     assert_eq!(r.kept, 3, "the permissive criterion keeps every demo");
     let timed_out = |ds: &dataset::Dataset| -> Vec<bool> {
         ds.demos
