@@ -220,22 +220,22 @@ fn run_online(args: &Args, common: &Common, registry: &Registry) -> anyhow::Resu
         trained_on.dedup();
         sets.insert(s, (dir, ds, trained_on));
     }
-    // Pinned to how the datasets are made (a shard generates only its own seeds'), or
-    // to the one --data.
-    let data_context = if swept_data {
+    // Pinned to the robot the points drive and to how the datasets are made (a shard
+    // generates only its own seeds'), or to the one --data.
+    let mut data_context = vec![model.fingerprint().to_string()];
+    if swept_data {
         let episode =
             super::generate::protocol_with_seed(args.preset, None, grid.seed, common)?.episode;
-        vec![
+        data_context.extend([
             args.preset.as_str().to_string(),
             serde_json::to_string(&episode).context("episode configuration")?,
             serde_json::to_string(&keep).context("keep criterion")?,
-            model.fingerprint().to_string(),
-        ]
+        ]);
     } else {
-        sets.values()
-            .map(|(_, ds, _)| crate::dataset::fingerprint(ds))
-            .collect::<crate::Result<_>>()?
-    };
+        for (_, ds, _) in sets.values() {
+            data_context.push(crate::dataset::fingerprint(ds)?);
+        }
+    }
     let grid = grid.with_context(context(&base, &data_context)?);
     let bar = common.progress("sweep points");
     let summary = crate::sweep::run_sweep(out, &grid, args.shard, &pool, &bar, |p| {

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use nalgebra::DMatrix;
 use rayon::prelude::*;
-use robots::{Channel, RobotModel, Side};
+use robots::{Channel, RobotModel, Side, fingerprint};
 use serde::Serialize;
 use serde_json::{Value, json};
 use sim::episode::{EpisodeOutput, EpisodeSummary, run_episode};
@@ -53,8 +53,6 @@ impl GenerateReport {
         self.simulated_s / self.wall_s.max(1e-9) / self.threads.max(1) as f64
     }
 }
-
-use robots::fingerprint;
 
 /// The dataset's column names for `model`.
 pub fn dof_names(model: &RobotModel) -> DofNames {
