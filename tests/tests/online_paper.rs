@@ -33,16 +33,6 @@ fn num(t: &Value, key: &str) -> f64 {
         .unwrap_or_else(|| panic!("trial {}: {key} missing or not a number", t["index"]))
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
 #[test]
 fn paper_long_hugs_halt_the_phase_by_the_end_of_the_hold_and_release_after_the_partner() {
     let dir = tempfile::tempdir().unwrap();
@@ -94,7 +84,7 @@ fn paper_long_hugs_halt_the_phase_by_the_end_of_the_hold_and_release_after_the_p
             assert_eq!(c["pass"], true, "trial {}: {k} {c}", t["index"]);
         }
     }
-    let m = median(shares);
+    let m = benchmarks::stats::median(&shares).unwrap();
     println!("median |end-of-hold velocity| share of the approach's: {m:.3}");
     assert!(
         m < HALTED_SHARE,
