@@ -263,6 +263,13 @@ fn killed_sweep_leaves_only_complete_points_and_resumes_to_the_same_bytes() {
             "{f} differs after resume"
         );
     }
+    // The same grid with another setting every point shares (--folds) is another
+    // sweep: refused rather than merged with these points.
+    let mut other = args(&whole);
+    let folds = other.iter().position(|a| a == "--folds").unwrap();
+    other[folds + 1] = "4".into();
+    let err = cli_err(&other.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(err.contains("holds a different sweep"), "{err}");
 }
 
 /// An output path under a regular file cannot be created (this works as root too,
