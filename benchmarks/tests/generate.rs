@@ -219,30 +219,20 @@ fn demos_of_another_robot_description_are_simulated_again() {
     let keep = KeepCriterion::default();
     let r = run_on(&builtin, &dir, 6, 2, false, &keep);
     assert_eq!((r.reused, r.demos), (0, 3));
+    let recorded = |ds: &dataset::Dataset, robot: &robots::RobotModel| {
+        for d in &ds.demos {
+            assert_eq!(d.meta["robot_fingerprint"], robot.fingerprint(), "{}", d.id);
+        }
+    };
     let first = dataset::load_dataset(&dir).expect("load");
-    for d in &first.demos {
-        assert_eq!(
-            d.meta["robot_fingerprint"],
-            builtin.fingerprint(),
-            "{}",
-            d.id
-        );
-    }
+    recorded(&first, &builtin);
     assert_eq!(dataset::robot_mismatch(&first, &builtin), None);
     let w = dataset::robot_mismatch(&first, &edited).expect("the edited robot differs");
     assert!(w.starts_with("3 of the dataset's 3 demos"), "{w}");
     // Same seed and settings, edited robot: nothing reused.
     let r = run_on(&edited, &dir, 6, 2, false, &keep);
     assert_eq!(r.reused, 0);
-    let second = dataset::load_dataset(&dir).expect("load");
-    for d in &second.demos {
-        assert_eq!(
-            d.meta["robot_fingerprint"],
-            edited.fingerprint(),
-            "{}",
-            d.id
-        );
-    }
+    recorded(&dataset::load_dataset(&dir).expect("load"), &edited);
     // And with it again, all reused.
     assert_eq!(run_on(&edited, &dir, 6, 2, false, &keep).reused, 3);
 }

@@ -100,7 +100,13 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
         anyhow::bail!("--data and --out are required to run a sweep");
     };
     let ds = crate::dataset::load_dataset(data)?;
-    let grid = grid.with_context(context(&base, &[crate::dataset::fingerprint(&ds)?])?);
+    // Table I's sensor grouping comes from the built-in robot, so it is pinned too.
+    let robot = robots::RobotModel::builtin().context("built-in robot model")?;
+    let grid = grid.with_context(context(
+        &base,
+        &robot,
+        &[crate::dataset::fingerprint(&ds)?],
+    )?);
     let pool = common.pool()?;
     let bar = common.progress("sweep points");
     let summary = crate::sweep::run_sweep(out, &grid, args.shard, &pool, &bar, |p| {
@@ -124,10 +130,17 @@ pub fn run(args: &Args, common: &Common) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The sweep's context fingerprint: the base configuration every point starts from and
-/// what identifies the data the points read (see [`crate::sweep::Grid::context`]).
-fn context(base: &impl serde::Serialize, data: &[String]) -> anyhow::Result<String> {
+/// The sweep's context fingerprint: the base configuration every point starts from, the
+/// robot description, and what identifies the data the points read (see
+/// [`crate::sweep::Grid::context`]).
+fn context(
+    base: &impl serde::Serialize,
+    robot: &robots::RobotModel,
+    data: &[String],
+) -> anyhow::Result<String> {
     let mut text = serde_json::to_string(base).context("sweep base configuration")?;
+    text.push('\u{0}');
+    text.push_str(robot.fingerprint());
     for d in data {
         text.push('\u{0}');
         text.push_str(d);
@@ -220,23 +233,22 @@ fn run_online(args: &Args, common: &Common, registry: &Registry) -> anyhow::Resu
         trained_on.dedup();
         sets.insert(s, (dir, ds, trained_on));
     }
-    // Pinned to the robot the points drive and to how the datasets are made (a shard
-    // generates only its own seeds'), or to the one --data.
-    let mut data_context = vec![model.fingerprint().to_string()];
-    if swept_data {
+    // Pinned to how the datasets are made (a shard generates only its own seeds'), or to
+    // the one --data.
+    let data_context = if swept_data {
         let episode =
             super::generate::protocol_with_seed(args.preset, None, grid.seed, common)?.episode;
-        data_context.extend([
+        vec![
             args.preset.as_str().to_string(),
             serde_json::to_string(&episode).context("episode configuration")?,
             serde_json::to_string(&keep).context("keep criterion")?,
-        ]);
+        ]
     } else {
-        for (_, ds, _) in sets.values() {
-            data_context.push(crate::dataset::fingerprint(ds)?);
-        }
-    }
-    let grid = grid.with_context(context(&base, &data_context)?);
+        sets.values()
+            .map(|(_, ds, _)| crate::dataset::fingerprint(ds))
+            .collect::<crate::Result<_>>()?
+    };
+    let grid = grid.with_context(context(&base, &model, &data_context)?);
     let bar = common.progress("sweep points");
     let summary = crate::sweep::run_sweep(out, &grid, args.shard, &pool, &bar, |p| {
         let op = apply_point(&base, grid.seed, p)?;
