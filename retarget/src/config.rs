@@ -154,6 +154,70 @@ pub struct RetargetConfig {
     /// torso is expected. Before contact, each channel presses with its pads that
     /// face this axis (pads tile each link all around, so "inward" needs a target).
     pub embrace_axis_m: [f64; 2],
+    /// Opt-in force law for channels in contact (see [`MotorLeadLaw`]); `None`: the
+    /// admittance law. Left out of the serialised config while off, so datasets
+    /// generated before it existed keep their config fingerprint.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub motor_lead_law: Option<MotorLeadLaw>,
+}
+
+/// The motor-lead force law: in contact, the joint targets lead the measured joints,
+/// along the contact rows' joint-space directions, by the lead whose motor torques
+/// press the reference forces, Kp⁻¹ Σ Jᵀ f_ref, plus an integral of the force error
+/// (the contact point and normal are only estimated from the pads that read).
+/// Position motors in contact push with their lead, so this sets the force directly
+/// where the admittance law integrates a pad speed through the contact's stiffness
+/// (a loop whose gain changes with every contact's stiffness and lever). The lead's
+/// other components follow the reference motion and the approach rows, solved in
+/// the contact rows' null space. Measured on the cylinder rig: retarget/NOTES.md,
+/// session 21.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MotorLeadLaw {
+    /// Position-motor stiffness of joints 1–6 (N·m/rad): the sim's is torque limit ×
+    /// `sim::robot::SimConfig::kp_per_torque`, i.e. the Panda's efforts (87 N·m on
+    /// joints 1–4, 12 N·m on 5–7) × `torque_scale` 0.25 × 10 /rad.
+    pub stiffness_nm_per_rad: [f64; 6],
+    /// Force per raw count of the pads (N), `sim::sensor::SensorConfig::gain_n_per_count`.
+    pub sensor_gain_n_per_count: f64,
+    /// Time constant with which the lead along the contact rows is brought to the
+    /// wanted one (s).
+    pub lead_time_constant_s: f64,
+    /// Integral gain on the channel force error (1/s): a force error e grows the
+    /// pressed force at the rate gain × e.
+    pub integral_gain_per_s: f64,
+}
+
+impl Default for MotorLeadLaw {
+    fn default() -> Self {
+        Self {
+            stiffness_nm_per_rad: [217.5, 217.5, 217.5, 217.5, 30.0, 30.0],
+            sensor_gain_n_per_count: 0.3,
+            lead_time_constant_s: 0.036,
+            integral_gain_per_s: 10.0,
+        }
+    }
+}
+
+impl MotorLeadLaw {
+    fn validate(&self) -> Result<()> {
+        for &k in &self.stiffness_nm_per_rad {
+            positive(k, "motor_lead_law.stiffness_nm_per_rad")?;
+        }
+        positive(
+            self.sensor_gain_n_per_count,
+            "motor_lead_law.sensor_gain_n_per_count",
+        )?;
+        positive(
+            self.lead_time_constant_s,
+            "motor_lead_law.lead_time_constant_s",
+        )?;
+        check(
+            self.integral_gain_per_s.is_finite() && self.integral_gain_per_s >= 0.0,
+            "motor_lead_law.integral_gain_per_s",
+            format!("must be finite and >= 0, got {}", self.integral_gain_per_s),
+        )
+    }
 }
 
 impl Default for RetargetConfig {
@@ -185,6 +249,7 @@ impl Default for RetargetConfig {
             hand_step_projection: false,
             yield_beyond_rate_limit: false,
             contact_above_common_mode: false,
+            motor_lead_law: None,
         }
     }
 }
@@ -285,6 +350,9 @@ impl RetargetConfig {
             "embrace_axis_m",
             format!("must be finite, got {:?}", self.embrace_axis_m),
         )?;
+        if let Some(law) = &self.motor_lead_law {
+            law.validate()?;
+        }
         Ok(())
     }
 }
@@ -318,6 +386,56 @@ mod tests {
             "{text}"
         );
         assert_eq!(serde_json::from_str::<RetargetConfig>(&text).unwrap(), on);
+    }
+
+    /// Off, `motor_lead_law` is left out of the serialised config; an empty table
+    /// switches it on with its defaults; its bad fields are named.
+    #[test]
+    fn the_motor_lead_law_is_serialised_only_when_on() {
+        let off = RetargetConfig::default();
+        let text = serde_json::to_string(&off).unwrap();
+        assert!(!text.contains("motor_lead_law"), "{text}");
+        let on: RetargetConfig = serde_json::from_str(r#"{"motor_lead_law": {}}"#).unwrap();
+        assert_eq!(on.motor_lead_law, Some(MotorLeadLaw::default()));
+        let text = serde_json::to_string(&on).unwrap();
+        assert_eq!(serde_json::from_str::<RetargetConfig>(&text).unwrap(), on);
+        let bad = |law: MotorLeadLaw| {
+            field_of(&RetargetConfig {
+                motor_lead_law: Some(law),
+                ..RetargetConfig::default()
+            })
+        };
+        let d = MotorLeadLaw::default();
+        let mut stiffness = d.stiffness_nm_per_rad;
+        stiffness[4] = 0.0;
+        assert_eq!(
+            bad(MotorLeadLaw {
+                stiffness_nm_per_rad: stiffness,
+                ..d.clone()
+            }),
+            Some("motor_lead_law.stiffness_nm_per_rad")
+        );
+        assert_eq!(
+            bad(MotorLeadLaw {
+                sensor_gain_n_per_count: f64::NAN,
+                ..d.clone()
+            }),
+            Some("motor_lead_law.sensor_gain_n_per_count")
+        );
+        assert_eq!(
+            bad(MotorLeadLaw {
+                lead_time_constant_s: 0.0,
+                ..d.clone()
+            }),
+            Some("motor_lead_law.lead_time_constant_s")
+        );
+        assert_eq!(
+            bad(MotorLeadLaw {
+                integral_gain_per_s: -1.0,
+                ..d
+            }),
+            Some("motor_lead_law.integral_gain_per_s")
+        );
     }
 
     #[test]

@@ -59,6 +59,16 @@
 //! 6. Infeasible force: a channel still below its reference (by more than the dead
 //!    band) whose pads pressed at less than half the commanded speed after all
 //!    limits (or whose arm was capped) reports its shortfall ref − measured.
+//! 7. With the opt-in `motor_lead_law` ([`crate::MotorLeadLaw`]) a tracking arm's
+//!    channels in contact leave the task rows: each tick the targets' lead over the
+//!    measured joints, along those channels' rows, is brought towards
+//!    Kp⁻¹ (Σ rowᵀ f_ref + ∫ rowᵀ k_i (f_ref − f)) (the step joins the offset and goes
+//!    through the same limits), the whole target is held within
+//!    `max_motor_lead_rad` of the measured joints while the arm touches, the approach
+//!    rows are solved one by one and summed ([`dls::solve_summed`], the hand row
+//!    keeping its priority), and only the hand and distal forearm approach (the
+//!    others' force is reported infeasible until they touch). A channel the law
+//!    presses is infeasible when short and its wanted lead step was cut by half.
 
 use nalgebra::{Point3, RowVector6, Vector3, Vector6};
 use robots::{Channel, RobotModel, Side};
@@ -82,6 +92,8 @@ pub const CHANNELS: usize = 8;
 const HAND_GUARD_M: f64 = 0.03;
 /// Below the minimum, the hands are pushed apart at this rate times the deficit (1/s).
 const HAND_RECOVERY_PER_S: f64 = 4.0;
+/// Task row of the hand separation (rows 0–3: the arm's channels).
+const HAND_ROW: usize = 4;
 /// Least-squares weight of the hand-separation row relative to the pad rows.
 const HAND_ROW_WEIGHT: f64 = 3.0;
 /// A releasing arm near the other hand opens the hands' gap by at least this per
@@ -154,6 +166,9 @@ pub struct Retargeter {
     /// Per arm: the hand check dropped its whole step in the last tick while it was
     /// releasing.
     release_blocked: [bool; 2],
+    /// Per arm, joints 1–6: integral of the force error of the motor-lead law
+    /// (N·m), see [`crate::MotorLeadLaw`].
+    lead_integral: [Vector6<f64>; 2],
 }
 
 fn input_error(field: &'static str, reason: String) -> Error {
@@ -286,6 +301,7 @@ impl Retargeter {
             prev_target: None,
             prev_hand_distance: f64::INFINITY,
             release_blocked: [false; 2],
+            lead_integral: [Vector6::zeros(); 2],
         })
     }
 
@@ -319,6 +335,7 @@ impl Retargeter {
         self.prev_target = None;
         self.prev_hand_distance = f64::INFINITY;
         self.release_blocked = [false; 2];
+        self.lead_integral = [Vector6::zeros(); 2];
     }
 
     fn validate_input(&self, input: &TickInput) -> Result<()> {
@@ -483,6 +500,64 @@ impl Retargeter {
     }
 
     /// One control tick. Errors on malformed input; never panics.
+    /// One tick of the motor-lead law on `arm`: the joint step (rad) that brings
+    /// the targets' lead over the measured joints, along the rows of the channels in
+    /// contact (`contact`: channel of the arm, reference, reading), a share
+    /// 1 − exp(−dt / τ) of the way to Kp⁻¹ (Σ rowᵀ f_ref + integral); and the press
+    /// speed each row wants from it (m/s), for the infeasibility report; and the
+    /// updated integral.
+    #[allow(clippy::too_many_arguments)]
+    fn lead_step(
+        &self,
+        arm: usize,
+        law: &crate::MotorLeadLaw,
+        rows: &TaskMatrix,
+        contact: &[(usize, f64, f64)],
+        input: &TickInput,
+        prev: &[f64; COMMANDED],
+        dt: f64,
+    ) -> (Vector6<f64>, Vec<(usize, f64)>, Vector6<f64>) {
+        let cfg = &self.config;
+        let base = 6 * arm;
+        let gain = law.sensor_gain_n_per_count;
+        let mut tau = Vector6::zeros();
+        let mut integral = self.lead_integral[arm];
+        for &(i, r, m) in contact {
+            let row = rows.row(i).transpose();
+            tau += row * (r * gain);
+            integral +=
+                row * (law.integral_gain_per_s * dead_band(r - m, cfg.dead_band_raw) * gain * dt);
+        }
+        // Anti-windup: no more integral than the motors' torque at the lead bound.
+        for j in 0..6 {
+            let max = law.stiffness_nm_per_rad[j] * cfg.max_motor_lead_rad[j];
+            integral[j] = integral[j].clamp(-max, max);
+        }
+        let lead_error = Vector6::from_fn(|j, _| {
+            let k = base + j;
+            let wanted = (tau[j] + integral[j]) / law.stiffness_nm_per_rad[j];
+            wanted - (prev[k] - input.q[self.commanded[k]])
+        });
+        // Projector onto the contact rows' span (damped, as the solver's rows).
+        let mut jc = TaskMatrix::zeros();
+        for &(i, _, _) in contact {
+            jc.set_row(i, &rows.row(i));
+        }
+        let lambda = cfg.dls_damping_m;
+        let gram = jc * jc.transpose()
+            + nalgebra::SMatrix::<f64, { dls::ROWS }, { dls::ROWS }>::identity()
+                * (lambda * lambda);
+        let step = match gram.cholesky() {
+            Some(chol) => jc.transpose() * chol.solve(&(jc * lead_error)),
+            None => Vector6::zeros(),
+        } * (1.0 - (-dt / law.lead_time_constant_s).exp());
+        let want = contact
+            .iter()
+            .map(|&(i, _, _)| (i, (rows.row(i) * step)[0] / dt))
+            .collect();
+        (step, want, integral)
+    }
+
     pub fn tick(&mut self, input: &TickInput) -> Result<TickOutput> {
         self.validate_input(input)?;
         let cfg = &self.config;
@@ -549,6 +624,11 @@ impl Retargeter {
         let mut new_offset = self.offset;
         let mut rows = [TaskMatrix::zeros(), TaskMatrix::zeros()];
         let mut wanted = [[0.0f64; 4]; 2];
+        // Channels whose press the motor-lead law sets (their `wanted` may be < 0
+        // while short of the force: a lead past the wanted one unwinding).
+        let mut by_lead = [[false; 4]; 2];
+        // Channels asked for force that the motor-lead law does not move towards it.
+        let mut unpursued = [[false; 4]; 2];
         let mut mode = [Mode::FollowMotion; 2];
         // Per commanded joint: the motor-lead bound that holds it this tick, if any.
         let mut lead_bound: [Option<f64>; COMMANDED] = [None; COMMANDED];
@@ -568,6 +648,10 @@ impl Retargeter {
             let mut any_wants = false;
             let mut any_contact = false;
             let mut jacobians: Vec<(usize, LinkJacobian)> = Vec::new();
+            // Motor-lead law: (channel of the arm, reference, reading above the floor)
+            // of each channel in contact.
+            let lead_law = cfg.motor_lead_law.as_ref().filter(|_| !arm_capped[arm]);
+            let mut lead_rows: Vec<(usize, f64, f64)> = Vec::new();
             // Press speed limit of this arm's channels in contact. Holding on a torso
             // over-cap: the force law may loosen, not press. Within `cap_taper_raw`
             // below the cap the press slows with the margin left on the arm's most
@@ -604,9 +688,21 @@ impl Retargeter {
                         continue;
                     }
                     -cfg.cap_backoff_speed_m_per_s
+                } else if contact && lead_law.is_some() && !torso_hold[arm] {
+                    // Set through the motors' lead below; the row only keeps the
+                    // approach rows off this channel.
+                    lead_rows.push((i, r, m - floor));
+                    0.0
                 } else if contact {
                     (cfg.admittance_gain_m_per_s_per_count * dead_band(r - m, db))
                         .clamp(-cfg.max_pad_speed_m_per_s, press_max)
+                } else if wants && !torso_hold[arm] && i >= 2 && lead_law.is_some() {
+                    // Under the motor-lead law only the wrapping parts (hand, distal
+                    // forearm) close in: the parts near the shoulder steered the whole
+                    // arm towards a partner they could not reach (retarget/NOTES.md,
+                    // session 21). Their force is reported unrealised.
+                    unpursued[arm][i] = true;
+                    continue;
                 } else if wants && !torso_hold[arm] {
                     // Not touching yet: close the gap at the approach speed (the
                     // admittance gain is sized for the stiff loaded contact and would
@@ -698,8 +794,8 @@ impl Retargeter {
                     let deficit = (cfg.min_hand_distance_m - gap.clearance).max(0.0);
                     let speed =
                         (0.5 * HAND_RECOVERY_PER_S * deficit).min(cfg.max_pad_speed_m_per_s);
-                    rows[arm].set_row(4, &(jac.normal_row(&mine, &away) * HAND_ROW_WEIGHT));
-                    b[4] = speed * HAND_ROW_WEIGHT;
+                    rows[arm].set_row(HAND_ROW, &(jac.normal_row(&mine, &away) * HAND_ROW_WEIGHT));
+                    b[HAND_ROW] = speed * HAND_ROW_WEIGHT;
                 }
             }
             mode[arm] = if any_wants && !arm_capped[arm] {
@@ -709,6 +805,9 @@ impl Retargeter {
             } else {
                 Mode::FollowMotion
             };
+            if mode[arm] != Mode::TrackForce {
+                self.lead_integral[arm] = Vector6::zeros();
+            }
             // A capped arm backs off through the force law below, whatever the mode.
             if mode[arm] == Mode::Release && !arm_capped[arm] {
                 // Both offsets return together, as one (keeping the hand-hold part
@@ -764,17 +863,36 @@ impl Retargeter {
                 lo[j] = self.limits.lower[k].max(qm - lead) - r - h.min(hd);
             }
             // A channel far over its reference: see `over_reference_lead_raw`.
-            let over_reference = cfg.over_reference_lead_raw > 0.0
-                && any_wants
-                && (0..4).any(|i| {
-                    let c = 4 * arm + i;
-                    channel_force[c] > input.reference_force[c] + cfg.over_reference_lead_raw
-                });
+            // Under the motor-lead law the lead is the force: a reference posture
+            // that runs into the partner must not add its own, so a tracking arm's
+            // whole target stays within the lead bound of the measured joints.
+            let over_reference = (lead_law.is_some()
+                && mode[arm] == Mode::TrackForce
+                && !lead_rows.is_empty())
+                || cfg.over_reference_lead_raw > 0.0
+                    && any_wants
+                    && (0..4).any(|i| {
+                        let c = 4 * arm + i;
+                        channel_force[c] > input.reference_force[c] + cfg.over_reference_lead_raw
+                    });
             // Joints pinned at a bound are taken out of the task and it is solved again,
             // so the free joints do the work instead of half a motion that no longer
             // points anywhere useful.
             let mut task = rows[arm];
-            let mut dq: Vector6<f64> = dls::solve_prioritised(&task, &b, &level, cfg.dls_damping_m);
+            // The motor-lead law sets the contact rows' lead itself, each tick: the
+            // approach rows are solved without them (a hand closing in through the
+            // elbow loads the forearm, which the law then relieves).
+            for &(i, _, _) in &lead_rows {
+                task.row_mut(i).fill(0.0);
+            }
+            let solve = |task: &TaskMatrix| {
+                if lead_law.is_some() {
+                    dls::solve_summed(task, &b, HAND_ROW, cfg.dls_damping_m)
+                } else {
+                    dls::solve_prioritised(task, &b, &level, cfg.dls_damping_m)
+                }
+            };
+            let mut dq: Vector6<f64> = solve(&task);
             for _ in 0..3 {
                 let mut pinned = false;
                 for j in 0..6 {
@@ -792,7 +910,20 @@ impl Retargeter {
                 if !pinned {
                     break;
                 }
-                dq = dls::solve_prioritised(&task, &b, &level, cfg.dls_damping_m);
+                dq = solve(&task);
+            }
+            match lead_law {
+                Some(law) if mode[arm] == Mode::TrackForce && !lead_rows.is_empty() => {
+                    let (step, want, integral) =
+                        self.lead_step(arm, law, &rows[arm], &lead_rows, input, &prev, dt);
+                    self.lead_integral[arm] = integral;
+                    dq += step / dt;
+                    for (i, w) in want {
+                        wanted[arm][i] = w;
+                        by_lead[arm][i] = true;
+                    }
+                }
+                _ => self.lead_integral[arm] = Vector6::zeros(),
             }
             for j in 0..6 {
                 let k = base + j;
@@ -982,8 +1113,14 @@ impl Retargeter {
                 if shortfall <= db {
                     continue;
                 }
+                let w = wanted[arm][i];
+                let short_of_wanted = if by_lead[arm][i] {
+                    w > 0.0 && achieved[i] < 0.5 * w
+                } else {
+                    achieved[i] < 0.5 * w
+                };
                 let blocked =
-                    arm_capped[arm] || torso_hold[arm] || achieved[i] < 0.5 * wanted[arm][i];
+                    arm_capped[arm] || torso_hold[arm] || unpursued[arm][i] || short_of_wanted;
                 if blocked {
                     infeasible[c] = shortfall;
                 }

@@ -63,6 +63,28 @@ pub fn solve_prioritised(
     dq
 }
 
+/// Rows solved one by one and summed (each its own damped least squares,
+/// dq = Σᵢ aᵢᵀ bᵢ / (|aᵢ|² + λ²)), except row `held`, which keeps its priority: the
+/// sum loses its component along that row, which then gets its own speed. Rows
+/// that share joints do not compete for an exact joint solve: each pulls its own
+/// way and a coupled row's error is left to the next tick (the motor-lead law's
+/// approach rows; see `RetargetConfig::motor_lead_law`).
+pub fn solve_summed(a: &TaskMatrix, b: &TaskVector, held: usize, lambda: f64) -> Vector6<f64> {
+    let lambda2 = lambda * lambda;
+    let mut dq = Vector6::zeros();
+    for i in (0..ROWS).filter(|&i| i != held) {
+        let row = a.row(i);
+        dq += row.transpose() * (b[i] / (row.norm_squared() + lambda2));
+    }
+    let h = a.row(held);
+    let hh = h.norm_squared();
+    if hh > 0.0 {
+        dq -= h.transpose() * ((h * dq)[0] / (hh + lambda2));
+        dq += h.transpose() * (b[held] / (hh + lambda2));
+    }
+    dq
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -125,6 +147,34 @@ mod tests {
         // All high: same as the plain solve.
         let all = solve_prioritised(&a, &b, &[0; ROWS], 0.05);
         assert_relative_eq!(all, plain, epsilon = 1e-12);
+    }
+
+    /// Summed rows: each row alone gets its closed-form speed; with the held row
+    /// present the sum keeps (almost) none of its motion along it.
+    #[test]
+    fn summed_rows_keep_the_held_row() {
+        let mut a = TaskMatrix::zeros();
+        a.set_row(
+            0,
+            &nalgebra::RowVector6::new(0.3, 0.1, 0.0, -0.2, 0.05, 0.0),
+        );
+        let b = TaskVector::from_row_slice(&[0.05, 0.0, 0.0, 0.0, 0.0]);
+        let lambda = 1e-3;
+        assert_relative_eq!(
+            solve_summed(&a, &b, 4, lambda),
+            solve(&a, &b, lambda),
+            epsilon = 1e-12
+        );
+        a.set_row(1, &nalgebra::RowVector6::new(0.0, 0.4, 0.2, 0.1, 0.0, 0.1));
+        a.set_row(
+            4,
+            &nalgebra::RowVector6::new(0.25, 0.1, 0.05, -0.2, 0.05, 0.02),
+        );
+        let b = TaskVector::from_row_slice(&[0.05, 0.04, 0.0, 0.0, 0.0]);
+        let dq = solve_summed(&a, &b, 4, lambda);
+        let speed = a * dq;
+        assert!(speed[4].abs() < 1e-4, "held row speed {}", speed[4]);
+        assert!(speed[1] > 0.02, "{speed:?}");
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! the clearance is the distance between the two segments minus both radii.
 
 use nalgebra::{Isometry3, Point3, Vector3};
-use robots::{RobotModel, Shape};
+use robots::RobotModel;
 
 /// A hand as a segment (endpoints in its link frame) and a radius (m).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -19,18 +19,10 @@ impl HandShape {
     pub fn of_link(model: &RobotModel, link: usize, fallback: Point3<f64>) -> Self {
         let mut best: Option<HandShape> = None;
         if let Some(l) = model.links().get(link) {
-            for c in &l.collisions {
-                if let Shape::Capsule {
-                    radius,
-                    half_length,
-                } = c.shape
-                {
-                    let a = c.origin * Point3::new(0.0, 0.0, -half_length);
-                    let b = c.origin * Point3::new(0.0, 0.0, half_length);
-                    let size = radius + half_length;
-                    if best.is_none_or(|h| h.radius + (h.b - h.a).norm() / 2.0 < size) {
-                        best = Some(HandShape { link, a, b, radius });
-                    }
+            for (a, b, radius) in l.collisions.iter().filter_map(|c| c.capsule_segment()) {
+                let size = radius + (b - a).norm() / 2.0;
+                if best.is_none_or(|h| h.radius + (h.b - h.a).norm() / 2.0 < size) {
+                    best = Some(HandShape { link, a, b, radius });
                 }
             }
         }

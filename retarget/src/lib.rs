@@ -13,6 +13,6 @@ pub mod hands;
 pub mod limits;
 pub mod pads;
 
-pub use config::{RAW_FULL_SCALE, RetargetConfig};
+pub use config::{MotorLeadLaw, RAW_FULL_SCALE, RetargetConfig};
 pub use controller::{CHANNELS, COMMANDED, Mode, Retargeter, SENSOR_COUNT, TickInput, TickOutput};
 pub use error::{Error, Result};

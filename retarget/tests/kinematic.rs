@@ -952,3 +952,102 @@ fn hand_step_projection_keeps_the_hands_apart_and_follows_more_of_the_close() {
     );
     assert!(projected < 0.5 * whole, "{projected} vs {whole}");
 }
+
+/// The motor-lead law with the integral off, on a held arm (measured joints fixed)
+/// whose left-hand pad `s` reads `reading` while the hand is asked `reference`:
+/// the lead of the left targets over the measured joints after `ticks`, and that
+/// pad's row.
+fn lead_law_lead(
+    model: &RobotModel,
+    integral_gain_per_s: f64,
+    reading: f64,
+    reference: f64,
+    ticks: usize,
+) -> (nalgebra::Vector6<f64>, nalgebra::RowVector6<f64>) {
+    let q0 = model.rest_q();
+    let s = model.channel_sensors(robots::Channel::ALL[0])[0];
+    let cfg = RetargetConfig {
+        motor_lead_law: Some(retarget::MotorLeadLaw {
+            integral_gain_per_s,
+            ..Default::default()
+        }),
+        ..RetargetConfig::default()
+    };
+    let mut ctl = Retargeter::new(model, cfg).expect("ctl");
+    let mut inp = input(model, &q0);
+    inp.reference_force[0] = reference;
+    inp.measured[s] = reading;
+    let out = run_held(&mut ctl, &inp, ticks);
+    assert_eq!(out.mode[0], Mode::TrackForce);
+    let rest = commanded_of(model, &q0);
+    let lead = nalgebra::Vector6::from_fn(|j, _| out.targets[j] - rest[j]);
+    (lead, pad_row(model, &q0, s).0)
+}
+
+/// In contact the motor-lead law sets the lead of the targets over the measured joints
+/// along the contact's row to the one whose motor torques press the reference force:
+/// row · lead = row · Kp⁻¹ rowᵀ f (up to the damping of the row-space projection).
+#[test]
+fn the_motor_lead_law_leads_by_the_torque_of_the_reference_force() {
+    let model = model();
+    let law = retarget::MotorLeadLaw::default();
+    let (lead, row) = lead_law_lead(&model, 0.0, 10.0, 50.0, 30);
+    let f = 50.0 * law.sensor_gain_n_per_count;
+    let wanted: f64 = (0..6)
+        .map(|j| row[j] * row[j] * f / law.stiffness_nm_per_rad[j])
+        .sum();
+    let got = (row * lead)[0];
+    println!(
+        "row · lead {got:.5} m, wanted {wanted:.5} m, lead {:?}",
+        lead.as_slice()
+    );
+    assert!(wanted > 1e-3, "{wanted}");
+    assert!((got - wanted).abs() < 0.05 * wanted, "{got} vs {wanted}");
+}
+
+/// The law's integral presses harder while the reading stays under the reference,
+/// holds at it, and eases above it.
+#[test]
+fn the_motor_lead_law_integrates_the_force_error() {
+    let model = model();
+    let along = |reading: f64| {
+        let (lead, row) = lead_law_lead(&model, 10.0, reading, 50.0, 30);
+        (row * lead)[0]
+    };
+    let (under, at, over) = (along(20.0), along(50.0), along(80.0));
+    println!("row · lead: reading 20 {under:.5}, 50 {at:.5}, 80 {over:.5} m");
+    assert!(under > 1.2 * at, "{under} vs {at}");
+    assert!(over < 0.8 * at, "{over} vs {at}");
+    let (feedforward, row) = lead_law_lead(&model, 0.0, 50.0, 50.0, 30);
+    let ff = (row * feedforward)[0];
+    assert!((at - ff).abs() < 1e-9, "{at} vs {ff}");
+}
+
+/// Under the motor-lead law only the wrapping parts (hand, distal forearm) close in
+/// before contact; an upper arm asked for force and reading nothing leaves the arm
+/// at its reference, where the admittance law wraps it in.
+#[test]
+fn under_the_motor_lead_law_the_parts_near_the_shoulder_do_not_approach() {
+    let model = model();
+    let q0 = model.rest_q();
+    let rest = commanded_of(&model, &q0);
+    let moved = |law: Option<retarget::MotorLeadLaw>| {
+        let cfg = RetargetConfig {
+            motor_lead_law: law,
+            ..RetargetConfig::default()
+        };
+        let mut ctl = Retargeter::new(&model, cfg).expect("ctl");
+        let mut inp = input(&model, &q0);
+        inp.reference_force[3] = 40.0; // left upper arm
+        let out = run_kinematic(&model, &mut ctl, &mut inp, 10);
+        assert_eq!(out.mode[0], Mode::TrackForce);
+        (0..6)
+            .map(|j| (out.targets[j] - rest[j]).abs())
+            .fold(0.0, f64::max)
+    };
+    let admittance = moved(None);
+    let lead = moved(Some(retarget::MotorLeadLaw::default()));
+    println!("largest joint change: admittance {admittance:.4} rad, lead law {lead:.4} rad");
+    assert!(admittance > 0.01, "{admittance}");
+    assert_eq!(lead, 0.0);
+}

@@ -61,6 +61,23 @@ pub struct Collision {
     pub shape: Shape,
 }
 
+impl Collision {
+    /// A capsule's segment endpoints (link frame) and radius; `None` for other shapes.
+    pub fn capsule_segment(&self) -> Option<(Point3<f64>, Point3<f64>, f64)> {
+        match self.shape {
+            Shape::Capsule {
+                radius,
+                half_length,
+            } => Some((
+                self.origin * Point3::new(0.0, 0.0, -half_length),
+                self.origin * Point3::new(0.0, 0.0, half_length),
+                radius,
+            )),
+            _ => None,
+        }
+    }
+}
+
 /// A rigid link.
 #[derive(Debug, Clone)]
 pub struct Link {

@@ -106,7 +106,19 @@
 //! (TOML) overrides fields of each test's controller config; `RETARGET_TRACE=N`
 //! prints every N-th tick of a trace (channels, modes, the left arm's reference / target / joints /
 //! offsets and pad gaps to the cylinder, the right arm's force offset and hand-hold
-//! component).
+//! component); `RETARGET_SEED=N` draws another sensor noise.
+//!
+//! The motor-lead law (`*_motor_lead_law*`, opt-in `RetargetConfig::motor_lead_law`
+//! with the settings of [`motor_lead_law`]; retarget/NOTES.md, session 21) sets the
+//! force through the motors' lead instead of integrating a pad speed. Over ten noise
+//! seeds of the closing reference (`RETARGET_SEED=0..9`) its hands and distal
+//! forearms settle within 2 s in 19 of the 40 channel runs on 0.45 m and 1 of 80 on
+//! 0.25 / 0.35 m (default controller: 0 of 40 and 0 of 80), and end within ±5 raw on
+//! the mean in 27 of 40 and 25 of 80 (default: 0 and 19); all four settle in one run
+//! of the ten on 0.45 m. On the small cylinders the hands' minimum distance holds the
+//! hands back (reported infeasible), as with the default controller. From the open
+//! reference nothing reaches the cylinder under the law, and its 0.45 m releases take
+//! 1.20–1.23 s.
 
 use nalgebra::Isometry3;
 use rand::SeedableRng;
@@ -312,6 +324,18 @@ struct Sample {
     channel: [f64; 8],
     infeasible: [f64; 8],
     max_raw: f64,
+    /// Clearance of the measured hands' padded capsules (m).
+    hand_clearance: f64,
+}
+
+/// `RETARGET_SEED=N` offsets the sensor-noise seed by N × 7919 (default 0): the
+/// figures of one seed are a single draw of a contact that noise can tip, so
+/// settings are compared over several.
+fn noise_seed() -> u64 {
+    std::env::var("RETARGET_SEED")
+        .ok()
+        .map(|v| v.parse::<u64>().expect("RETARGET_SEED: not a number") * 7919)
+        .unwrap_or(0)
 }
 
 /// Runs the protocol; with `RETARGET_TRACE` set, prints a trace.
@@ -326,7 +350,8 @@ fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> V
     let mut world = RobotWorld::with_q(&model, &SimConfig::default(), &q0).expect("world");
     add_cylinder(&mut world, &model, diameter);
     let mut sensors = SensorModel::new(&model, &SensorConfig::default()).expect("sensors");
-    let mut rng = ChaCha8Rng::seed_from_u64(0x5e7a_0000 + (diameter * 1000.0) as u64);
+    let mut rng =
+        ChaCha8Rng::seed_from_u64(0x5e7a_0000 + (diameter * 1000.0) as u64 + noise_seed());
     let config = with_env_overrides(config);
     let mut ctl = Retargeter::new(&model, config).expect("controller");
     let commanded = model.commanded_dofs();
@@ -392,11 +417,13 @@ fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> V
             );
         }
         world.set_targets(&o.targets).expect("targets");
+        let poses = model.link_poses(&q).expect("poses");
         out.push(Sample {
             t,
             channel: o.channel_force,
             infeasible: o.infeasible,
             max_raw: measured.iter().copied().fold(0.0, f64::max),
+            hand_clearance: retarget::hands::clearance(&hands[0], &hands[1], &poses),
         });
     }
     out
@@ -562,6 +589,13 @@ fn check(diameter: f64, config: &RetargetConfig, reference: Reference) -> Failur
     }
     let max_raw = trace.iter().map(|s| s.max_raw).fold(0.0, f64::max);
     println!("  max single-sensor reading {max_raw} raw");
+    // Printed, not asserted: the controller keeps its *commanded* hands apart; the
+    // measured ones lag them and can pass closer.
+    let clearance = trace
+        .iter()
+        .map(|s| s.hand_clearance)
+        .fold(f64::INFINITY, f64::min);
+    println!("  smallest clearance of the measured hands {clearance:.3} m");
     if max_raw >= 255.0 {
         failures.push("a sensor saturated".into());
     }
@@ -830,4 +864,62 @@ fn cylinder_0_35_m_operator_blend() {
 #[ignore = "measured (defaults: hand hold on, cap taper, over-reference lead bound; hand pads over the fingertips): hands 20.4 / 22.4 raw off, distal forearms 3.7 / 0.1 raw off (left / right), none settles in 2 s; release 1.23 s; largest reading 75 raw"]
 fn cylinder_0_45_m_operator_blend() {
     check_all(0.45, &RetargetConfig::default(), Reference::OperatorBlend);
+}
+
+/// The opt-in motor-lead law with the settings it was measured with: a 0.2 rad lead
+/// bound (the law's lead is the force, and 0.1 rad, full torque on paper, held the
+/// presses back on the rig), contact above the common mode with a 3-raw dead band
+/// (the robot's own foam reads 3–5 raw at a bent wrist; a flickering contact switched
+/// the channel between the law and the approach), a 0.15 m/s approach, and the hand
+/// step projection the online robot uses.
+fn motor_lead_law() -> RetargetConfig {
+    RetargetConfig {
+        motor_lead_law: Some(retarget::MotorLeadLaw::default()),
+        max_motor_lead_rad: [0.2; 6],
+        contact_above_common_mode: true,
+        dead_band_raw: 3.0,
+        approach_speed_m_per_s: 0.15,
+        hand_step_projection: true,
+        ..RetargetConfig::default()
+    }
+}
+
+#[test]
+#[ignore = "measured (motor-lead law, noise seed 0): hands 45.3 / 45.2 raw short, reported infeasible on 100 % of the last second (the hands' minimum distance holds them back); distal forearms in the band after 2.13 / 2.00 s (limit 2 s), 2.0 / 3.6 raw off; release 0.77 s; largest reading 66 raw"]
+fn cylinder_0_25_m_closing_reference_motor_lead_law() {
+    check_all(0.25, &motor_lead_law(), Reference::Closing);
+}
+
+#[test]
+#[ignore = "measured (motor-lead law, noise seed 0): hands 45.8 / 45.8 raw short, reported infeasible on 100 %; distal forearms 3.5 raw off (never in the band for good) / 9.5 raw over (in the band after 3.07 s); release 0.77 s; largest reading 73 raw"]
+fn cylinder_0_35_m_closing_reference_motor_lead_law() {
+    check_all(0.35, &motor_lead_law(), Reference::Closing);
+}
+
+#[test]
+#[ignore = "measured (motor-lead law, noise seed 0): hands 7.9 / 3.6 raw over and distal forearms 5.9 short / 1.7 over, only the right distal forearm settles (1.73 s); release 1.20 s (limit 1 s); largest reading 133 raw. Over noise seeds 0-9 (RETARGET_SEED) all four settle within 2 s in seed 9 only, 19 of the 40 channel runs do"]
+fn cylinder_0_45_m_closing_reference_motor_lead_law() {
+    check_all(0.45, &motor_lead_law(), Reference::Closing);
+}
+
+#[test]
+fn cylinder_0_25_m_closing_reference_motor_lead_law_safety_and_release() {
+    check_safety(0.25, &motor_lead_law(), Reference::Closing);
+}
+
+#[test]
+fn cylinder_0_35_m_closing_reference_motor_lead_law_safety_and_release() {
+    check_safety(0.35, &motor_lead_law(), Reference::Closing);
+}
+
+#[test]
+#[ignore = "measured (motor-lead law, noise seed 0): release 1.20 s (limit 1 s; the default controller: 1.10 s): the distal forearms stay wedged until the opening reference has left the cylinder; largest reading 133 raw"]
+fn cylinder_0_45_m_closing_reference_motor_lead_law_safety_and_release() {
+    check_safety(0.45, &motor_lead_law(), Reference::Closing);
+}
+
+#[test]
+#[ignore = "measured (motor-lead law, noise seed 0): release 1.23 s (limit 1 s); largest reading 103 raw; the measured hands come within 2 mm of each other (the commanded ones stay 2 cm apart)"]
+fn cylinder_0_35_m_operator_blend_motor_lead_law_safety_and_release() {
+    check_safety(0.35, &motor_lead_law(), Reference::OperatorBlend);
 }
