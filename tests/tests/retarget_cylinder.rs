@@ -105,8 +105,8 @@
 //! Run with `--include-ignored --nocapture` for the figures; `RETARGET_CONFIG=FILE`
 //! (TOML) overrides fields of each test's controller config; `RETARGET_TRACE=N`
 //! prints every N-th tick of a trace (channels, modes, the left arm's reference / target / joints /
-//! offsets and pad gaps to the cylinder, the right arm's force offset and hand-hold
-//! component); `RETARGET_SEED=N` draws another sensor noise.
+//! offsets and pad gaps to the cylinder, the hands' clearance measured and commanded,
+//! the right arm's force offset and hand-hold component); `RETARGET_SEED=N` draws another sensor noise.
 //!
 //! The motor-lead law (`*_motor_lead_law*`, opt-in `RetargetConfig::motor_lead_law`
 //! with the settings of [`motor_lead_law`]; retarget/NOTES.md, session 21) sets the
@@ -115,10 +115,12 @@
 //! forearms settle within 2 s in 19 of the 40 channel runs on 0.45 m and 1 of 80 on
 //! 0.25 / 0.35 m (default controller: 0 of 40 and 0 of 80), and end within ±5 raw on
 //! the mean in 27 of 40 and 25 of 80 (default: 0 and 19); all four settle in one run
-//! of the ten on 0.45 m. On the small cylinders the hands' minimum distance holds the
-//! hands back (reported infeasible), as with the default controller. From the open
-//! reference nothing reaches the cylinder under the law, and its 0.45 m releases take
-//! 1.20–1.23 s.
+//! of the ten on 0.45 m. On the small cylinders the hands stay short (reported
+//! infeasible): the lead that presses the distal forearms also closes the *commanded*
+//! hands, which the hand check holds at the 2 cm minimum while the measured hands are
+//! 7–8 cm apart and 4–8 cm off the cylinder. From the open reference nothing reaches
+//! the cylinder under the law; its 0.45 m closing releases take 1.20–1.23 s (seeds
+//! 0–4) and the 0.35 m operator blend's 1.23 s.
 
 use nalgebra::Isometry3;
 use rand::SeedableRng;
@@ -407,13 +409,19 @@ fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> V
                 .map(|c| round(pad_gap(&model, &poses, Channel::ALL[c], diameter)))
                 .collect();
             let clearance = retarget::hands::clearance(&hands[0], &hands[1], &poses);
+            let mut q_cmd = q.clone();
+            for (k, &dof) in commanded.iter().enumerate() {
+                q_cmd[dof] = o.targets[k];
+            }
+            let poses_cmd = model.link_poses(&q_cmd).expect("poses");
+            let commanded_clearance = retarget::hands::clearance(&hands[0], &hands[1], &poses_cmd);
             let left_hand: Vec<u8> = model
                 .channel_sensors(Channel::ALL[0])
                 .iter()
                 .map(|&s| raw[s])
                 .collect();
             println!(
-                "     left pad gaps to the cylinder (m): {gaps:?}; hands' clearance {clearance:.3} m; left hand pads {left_hand:?}"
+                "     left pad gaps to the cylinder (m): {gaps:?}; hands' clearance {clearance:.3} m (commanded {commanded_clearance:.3} m); left hand pads {left_hand:?}"
             );
         }
         world.set_targets(&o.targets).expect("targets");
@@ -885,13 +893,13 @@ fn motor_lead_law() -> RetargetConfig {
 }
 
 #[test]
-#[ignore = "measured (motor-lead law, noise seed 0): hands 45.3 / 45.2 raw short, reported infeasible on 100 % of the last second (the hands' minimum distance holds them back); distal forearms in the band after 2.13 / 2.00 s (limit 2 s), 2.0 / 3.6 raw off; release 0.77 s; largest reading 66 raw"]
+#[ignore = "measured (motor-lead law, noise seed 0): hands 45.3 / 45.2 raw short, reported infeasible on 100 % of the last second (the commanded hands sit at the 2 cm minimum, the measured ones 7 cm apart and 8 cm off the cylinder: the lead that presses the forearms closes the commanded hands); distal forearms in the band after 2.13 / 2.00 s (limit 2 s), 2.0 / 3.6 raw off; release 0.77 s; largest reading 66 raw"]
 fn cylinder_0_25_m_closing_reference_motor_lead_law() {
     check_all(0.25, &motor_lead_law(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured (motor-lead law, noise seed 0): hands 45.8 / 45.8 raw short, reported infeasible on 100 %; distal forearms 3.5 raw off (never in the band for good) / 9.5 raw over (in the band after 3.07 s); release 0.77 s; largest reading 73 raw"]
+#[ignore = "measured (motor-lead law, noise seed 0): hands 45.8 / 45.8 raw short, reported infeasible on 100 % (commanded hands at the 2 cm minimum, measured 7–8 cm apart, 4 cm off the cylinder); distal forearms 3.5 raw off (never in the band for good) / 9.5 raw over (in the band after 3.07 s); release 0.77 s; largest reading 73 raw"]
 fn cylinder_0_35_m_closing_reference_motor_lead_law() {
     check_all(0.35, &motor_lead_law(), Reference::Closing);
 }
