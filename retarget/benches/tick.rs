@@ -3,7 +3,7 @@
 //! Jacobians are built.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use retarget::{RetargetConfig, Retargeter, SENSOR_COUNT, TickInput};
+use retarget::{MotorLeadLaw, RetargetConfig, Retargeter, SENSOR_COUNT, TickInput};
 use robots::RobotModel;
 
 fn tick(c: &mut Criterion) {
@@ -27,16 +27,45 @@ fn tick(c: &mut Criterion) {
         measured,
         q,
     };
-    let mut controller = match Retargeter::new(&model, RetargetConfig::default()) {
-        Ok(r) => r,
+    // The default law, and the opt-in motor-lead law (its lead step and summed
+    // approach solve), side by side.
+    let lead_law = RetargetConfig {
+        motor_lead_law: Some(MotorLeadLaw::default()),
+        ..RetargetConfig::default()
+    };
+    // The law's tick is only measured if it takes the law's path on this input.
+    let first_targets = |config: &RetargetConfig| match Retargeter::new(&model, config.clone())
+        .and_then(|mut r| r.tick(&input))
+    {
+        Ok(o) => o.targets,
         Err(e) => panic!("controller: {e}"),
     };
-    c.bench_function("retarget_tick_all_channels_in_contact", |b| {
-        b.iter(|| {
-            controller.reset();
-            std::hint::black_box(controller.tick(std::hint::black_box(&input)))
-        })
-    });
+    assert_ne!(
+        first_targets(&RetargetConfig::default()),
+        first_targets(&lead_law),
+        "the motor-lead law did not act on the benchmark's input"
+    );
+    for (name, config) in [
+        (
+            "retarget_tick_all_channels_in_contact",
+            RetargetConfig::default(),
+        ),
+        (
+            "retarget_tick_all_channels_in_contact_motor_lead_law",
+            lead_law,
+        ),
+    ] {
+        let mut controller = match Retargeter::new(&model, config) {
+            Ok(r) => r,
+            Err(e) => panic!("controller: {e}"),
+        };
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                controller.reset();
+                std::hint::black_box(controller.tick(std::hint::black_box(&input)))
+            })
+        });
+    }
 }
 
 criterion_group!(benches, tick);
