@@ -2,17 +2,19 @@
 //! diameter, searches left-arm postures (joints 1–6, joint 7 at 0, right arm mirrored)
 //! in which the hand and the distal forearm both touch the cylinder, no other part of
 //! the arm is inside it and the hands' padded capsules stay `min_hand_distance_m`
-//! apart, and reports the least joint-torque share (|τ_j| / the sim's torque limit,
-//! `torque_scale` × Panda effort) that holding `FORCE_N` on each of the two contacts
-//! takes, without friction. A share above 1 means no posture of the search holds both
-//! contacts at that force within the motors.
+//! apart — both as held and as commanded (the targets lead the held posture by the
+//! motors' push, and the controller's hand check judges the targets) — and reports
+//! the least joint-torque share (|τ_j| / the sim's torque limit, `torque_scale` ×
+//! Panda effort) that holding `FORCE_N` on each of the two contacts takes, without
+//! friction. A share above 1 means the posture found needs more than the motors have.
 //!
 //! `cargo run --release -p retarget --example cylinder_statics [FORCE_N] [TORQUE_SCALE] [WINDOW_RAD]`
 //! (defaults 15 N, 0.25, the whole joint range; WINDOW_RAD limits the search to
-//! ± that much of the rig's closing reference embrace). Measured (session 21): the
-//! whole range gives 0.25 / 0.20 / 0.21 on 0.25 / 0.35 / 0.45 m, ±0.3 rad of the
-//! closing reference 0.45 / 0.53 / 0.58: holding 50 raw on both parts is within
-//! the motors and the hands' minimum distance on every size.
+//! ± that much of the rig's closing reference embrace). Measured (session 22): the
+//! whole range gives 0.25 / 0.26 / 0.21 on 0.25 / 0.35 / 0.45 m, ±0.3 rad of the
+//! closing reference 0.45 / 0.52 / 0.58 (held hands 0.14 / 0.28 / 0.40 m apart,
+//! commanded 0.07 / 0.19 / 0.29 m): holding 50 raw on both parts is within the
+//! motors and the hand check on every size.
 
 use nalgebra::{Point3, Vector3};
 use rand::{RngExt, SeedableRng};
@@ -27,6 +29,8 @@ const CHEST_GAP_M: f64 = 0.03;
 /// surface; no other part goes deeper than this into the cylinder.
 const TOL_M: f64 = 0.005;
 const MIN_HAND_DISTANCE_M: f64 = 0.02;
+/// `sim::robot::SimConfig::kp_per_torque` (1/rad): motor stiffness per unit of torque.
+const KP_PER_TORQUE: f64 = 10.0;
 /// The rig's closing reference embrace (left arm, joints 1–6).
 const CLOSING_LEFT: [f64; 6] = [-0.5, 1.68, -0.85, -1.6, -0.26, 2.0];
 const STARTS: usize = 3000;
@@ -51,6 +55,8 @@ struct Eval {
     cost: f64,
     share: f64,
     feasible: bool,
+    /// Hands' clearance held and commanded (m).
+    clearance: [f64; 2],
 }
 
 impl Rig {
@@ -170,6 +176,18 @@ impl Rig {
         }
         let clearance = hands::clearance(&self.hands[0], &self.hands[1], &poses);
         pen += (MIN_HAND_DISTANCE_M - clearance).max(0.0);
+        // The controller's hand check judges the commanded hands: the targets lead the
+        // held posture by the motors' push, −τ / kp (kp = torque limit × the sim's
+        // `kp_per_torque`), so those must keep the minimum too.
+        let commanded: [f64; 6] =
+            std::array::from_fn(|k| q6[k] - tau[k] / (self.torque[k] * KP_PER_TORQUE));
+        let commanded_poses = self
+            .model
+            .link_poses(&self.full_q(&commanded))
+            .expect("poses");
+        let commanded_clearance =
+            hands::clearance(&self.hands[0], &self.hands[1], &commanded_poses);
+        pen += (MIN_HAND_DISTANCE_M - commanded_clearance).max(0.0);
         let share = tau
             .iter()
             .zip(&self.torque)
@@ -180,6 +198,7 @@ impl Rig {
             cost: share + 1000.0 * pen,
             share,
             feasible,
+            clearance: [clearance, commanded_clearance],
         }
     }
 }
@@ -212,7 +231,7 @@ fn main() {
     println!("force {force} N on hand and distal forearm; torque scale {scale}");
     for d in DIAMETERS {
         let mut rng = ChaCha8Rng::seed_from_u64(0x0574_71c5);
-        let mut best: Option<([f64; 6], f64)> = None;
+        let mut best: Option<([f64; 6], f64, [f64; 2])> = None;
         for _ in 0..STARTS {
             let mut q: [f64; 6] =
                 std::array::from_fn(|k| rng.random_range(rig.lower[k]..=rig.upper[k]));
@@ -232,15 +251,15 @@ fn main() {
                     step *= 0.6;
                 }
             }
-            if e.feasible && best.is_none_or(|(_, s)| e.share < s) {
-                best = Some((q, e.share));
+            if e.feasible && best.is_none_or(|(_, s, _)| e.share < s) {
+                best = Some((q, e.share, e.clearance));
             }
         }
         match best {
-            Some((q, s)) => {
+            Some((q, s, [held, commanded])) => {
                 let r: Vec<String> = q.iter().map(|v| format!("{v:.2}")).collect();
                 println!(
-                    "{d} m: least torque share {s:.2} at left q [{}]",
+                    "{d} m: least torque share {s:.2} at left q [{}]; hands {held:.3} m apart, commanded {commanded:.3} m",
                     r.join(", ")
                 );
             }
