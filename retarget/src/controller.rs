@@ -499,7 +499,6 @@ impl Retargeter {
         Ok(out)
     }
 
-    /// One control tick. Errors on malformed input; never panics.
     /// One tick of the motor-lead law on `arm`: the joint step (rad) that brings
     /// the targets' lead over the measured joints, along the rows of the channels in
     /// contact (`contact`: channel of the arm, reference, reading), a share
@@ -558,6 +557,7 @@ impl Retargeter {
         (step, want, integral)
     }
 
+    /// One control tick. Errors on malformed input; never panics.
     pub fn tick(&mut self, input: &TickInput) -> Result<TickOutput> {
         self.validate_input(input)?;
         let cfg = &self.config;
