@@ -169,8 +169,9 @@ pub struct RetargetConfig {
 /// where the admittance law integrates a pad speed through the contact's stiffness
 /// (a loop whose gain changes with every contact's stiffness and lever). The lead's
 /// other components follow the reference motion and the approach rows, solved in
-/// the contact rows' null space. Measured on the cylinder rig: retarget/NOTES.md,
-/// session 21.
+/// the contact rows' null space. The force it tracks is the channel's reading (with
+/// `contact_above_common_mode` the pads' common floor decides contact only).
+/// Measured on the cylinder rig: retarget/NOTES.md, sessions 21–22.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MotorLeadLaw {

@@ -690,8 +690,10 @@ impl Retargeter {
                     -cfg.cap_backoff_speed_m_per_s
                 } else if contact && lead_law.is_some() && !torso_hold[arm] {
                     // Set through the motors' lead below; the row only keeps the
-                    // approach rows off this channel.
-                    lead_rows.push((i, r, m - floor));
+                    // approach rows off this channel. The force tracked is the
+                    // channel's reading, as the admittance law's (the reference's
+                    // channels are readings too); the floor only decides contact.
+                    lead_rows.push((i, r, m));
                     0.0
                 } else if contact {
                     (cfg.admittance_gain_m_per_s_per_count * dead_band(r - m, db))

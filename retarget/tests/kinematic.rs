@@ -1023,6 +1023,39 @@ fn the_motor_lead_law_integrates_the_force_error() {
     assert!((at - ff).abs() < 1e-9, "{at} vs {ff}");
 }
 
+/// The law tracks the channel's reading, as the admittance law does: with
+/// `contact_above_common_mode` the pads' common floor decides contact only, so a
+/// channel reading its reference (one pad at 50 raw, the others at 8) gets no more
+/// than the feed-forward lead, as it does with the other pads at 0.
+#[test]
+fn the_motor_lead_law_tracks_the_reading_above_a_common_floor() {
+    let model = model();
+    let q0 = model.rest_q();
+    let pads = model.channel_sensors(robots::Channel::ALL[0]);
+    let lead_with_floor = |floor: f64| {
+        let cfg = RetargetConfig {
+            motor_lead_law: Some(retarget::MotorLeadLaw::default()),
+            contact_above_common_mode: true,
+            ..RetargetConfig::default()
+        };
+        let mut ctl = Retargeter::new(&model, cfg).expect("ctl");
+        let mut inp = input(&model, &q0);
+        inp.reference_force[0] = 50.0;
+        for &s in &pads[1..] {
+            inp.measured[s] = floor;
+        }
+        inp.measured[pads[0]] = 50.0;
+        let out = run_held(&mut ctl, &inp, 30);
+        assert_eq!(out.mode[0], Mode::TrackForce);
+        let rest = commanded_of(&model, &q0);
+        nalgebra::Vector6::from_fn(|j, _| out.targets[j] - rest[j])
+    };
+    let (bare, floored) = (lead_with_floor(0.0), lead_with_floor(8.0));
+    println!("lead, other pads at 0: {bare:?}; at 8: {floored:?}");
+    assert!(bare.norm() > 1e-3, "{bare}");
+    assert!((floored - bare).norm() < 1e-9, "{floored} vs {bare}");
+}
+
 /// Under the motor-lead law only the wrapping parts (hand, distal forearm) close in
 /// before contact; an upper arm asked for force and reading nothing leaves the arm
 /// at its reference, where the admittance law wraps it in.

@@ -106,21 +106,23 @@
 //! (TOML) overrides fields of each test's controller config; `RETARGET_TRACE=N`
 //! prints every N-th tick of a trace (channels, modes, the left arm's reference / target / joints /
 //! offsets and pad gaps to the cylinder, the hands' clearance measured and commanded,
-//! the right arm's force offset and hand-hold component); `RETARGET_SEED=N` draws another sensor noise.
+//! the right arm's force offset and hand-hold component); `RETARGET_SEED=N` draws another sensor noise;
+//! `RETARGET_CLOSING=j1,…,j6` ends the closing reference at that left-arm posture
+//! (rad) instead of `CLOSING_LEFT`.
 //!
 //! The motor-lead law (`*_motor_lead_law*`, opt-in `RetargetConfig::motor_lead_law`
-//! with the settings of [`motor_lead_law`]; retarget/NOTES.md, session 21) sets the
-//! force through the motors' lead instead of integrating a pad speed. Over ten noise
-//! seeds of the closing reference (`RETARGET_SEED=0..9`) its hands and distal
-//! forearms settle within 2 s in 19 of the 40 channel runs on 0.45 m and 1 of 80 on
+//! with the settings of [`motor_lead_law`]; retarget/NOTES.md, sessions 21–22) sets
+//! the force through the motors' lead instead of integrating a pad speed. Over ten
+//! noise seeds of the closing reference (`RETARGET_SEED=0..9`) its hands and distal
+//! forearms settle within 2 s in 14 of the 40 channel runs on 0.45 m and 1 of 80 on
 //! 0.25 / 0.35 m (default controller: 0 of 40 and 0 of 80), and end within ±5 raw on
-//! the mean in 27 of 40 and 25 of 80 (default: 0 and 19); all four settle in one run
-//! of the ten on 0.45 m. On the small cylinders the hands stay short (reported
-//! infeasible): the lead that presses the distal forearms also closes the *commanded*
-//! hands, which the hand check holds at the 2 cm minimum while the measured hands are
-//! 7–8 cm apart and 4–8 cm off the cylinder. From the open reference nothing reaches
-//! the cylinder under the law; its 0.45 m closing releases take 1.20–1.23 s (seeds
-//! 0–4) and the 0.35 m operator blend's 1.23 s.
+//! the mean in 31 of 40 and 28 of 80 (default: 0 and 19); no run of the ten settles
+//! all four on 0.45 m (three of them settle three). On the small cylinders the hands
+//! stay short (reported infeasible): the lead that presses the distal forearms also
+//! closes the *commanded* hands, which the hand check holds at the 2 cm minimum while
+//! the measured hands are 7–8 cm apart and 4–8 cm off the cylinder. From the open
+//! reference nothing reaches the cylinder under the law; its 0.45 m closing releases
+//! take up to 1.27 s (1.20 s on seed 0) and the 0.35 m operator blend's 1.23 s.
 
 use nalgebra::Isometry3;
 use rand::SeedableRng;
@@ -211,10 +213,34 @@ fn both_arms_q(model: &RobotModel, left6: &[f64; 6]) -> Vec<f64> {
 /// The closing reference at close fraction `s` ∈ [0, 1]: a straight joint-space line
 /// from `CLOSING_START_LEFT` to `CLOSING_LEFT` (elbow and wrist only).
 fn closing_path_q(model: &RobotModel, s: f64) -> Vec<f64> {
-    let left: [f64; 6] = std::array::from_fn(|k| {
-        CLOSING_START_LEFT[k] + (CLOSING_LEFT[k] - CLOSING_START_LEFT[k]) * s
-    });
+    closing_path_to(model, &CLOSING_LEFT, s)
+}
+
+/// The same line from `CLOSING_START_LEFT` to `end` (left arm, joints 1–6).
+fn closing_path_to(model: &RobotModel, end: &[f64; 6], s: f64) -> Vec<f64> {
+    let left: [f64; 6] =
+        std::array::from_fn(|k| CLOSING_START_LEFT[k] + (end[k] - CLOSING_START_LEFT[k]) * s);
     both_arms_q(model, &left)
+}
+
+/// End of the runs' closing reference: `CLOSING_LEFT`, or the six left-arm joint
+/// angles (rad, comma-separated) of `RETARGET_CLOSING`.
+fn closing_end() -> [f64; 6] {
+    let Ok(text) = std::env::var("RETARGET_CLOSING") else {
+        return CLOSING_LEFT;
+    };
+    let q: Vec<f64> = text
+        .split(',')
+        .map(|v| {
+            v.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .unwrap_or_else(|| panic!("RETARGET_CLOSING: {v:?} is not a finite angle"))
+        })
+        .collect();
+    q.try_into()
+        .unwrap_or_else(|q: Vec<f64>| panic!("RETARGET_CLOSING: 6 angles needed, got {}", q.len()))
 }
 
 /// Blend of the scripted operator's close (`sim::operator::OPEN_LEFT` → `TIGHT_LEFT`)
@@ -247,7 +273,7 @@ enum Reference {
 fn reference_posture(model: &RobotModel, reference: Reference, s: f64) -> Vec<f64> {
     match reference {
         Reference::Open => embrace_q(model),
-        Reference::Closing => closing_path_q(model, s),
+        Reference::Closing => closing_path_to(model, &closing_end(), s),
         Reference::OperatorBlend => {
             let (a, b) = (embrace_q(model), operator_blend_q(model));
             a.iter().zip(&b).map(|(x, y)| x + (y - x) * s).collect()
@@ -899,13 +925,13 @@ fn cylinder_0_25_m_closing_reference_motor_lead_law() {
 }
 
 #[test]
-#[ignore = "measured (motor-lead law, noise seed 0): hands 45.8 / 45.8 raw short, reported infeasible on 100 % (commanded hands at the 2 cm minimum, measured 7–8 cm apart, 4 cm off the cylinder); distal forearms 3.5 raw off (never in the band for good) / 9.5 raw over (in the band after 3.07 s); release 0.77 s; largest reading 73 raw"]
+#[ignore = "measured (motor-lead law, noise seed 0): hands 45.9 / 45.9 raw short, reported infeasible on 100 / 90 % (commanded hands at the 2 cm minimum, measured 7–8 cm apart, 4 cm off the cylinder); distal forearms 1.3 raw off (in the band after 3.43 s) / 0.5 raw off (never in the band for good); release 0.77 s; largest reading 65 raw"]
 fn cylinder_0_35_m_closing_reference_motor_lead_law() {
     check_all(0.35, &motor_lead_law(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured (motor-lead law, noise seed 0): hands 7.9 / 3.6 raw over and distal forearms 5.9 short / 1.7 over, only the right distal forearm settles (1.73 s); release 1.20 s (limit 1 s); largest reading 133 raw. Over noise seeds 0-9 (RETARGET_SEED) all four settle within 2 s in seed 9 only, 19 of the 40 channel runs do"]
+#[ignore = "measured (motor-lead law, noise seed 0): three of the four settle (right hand 1.33 s, distal forearms 1.87 / 1.70 s, 0.8 / 4.0 raw off), the left hand 3.3 raw over on the mean does not stay in the band; release 1.20 s (limit 1 s); largest reading 137 raw. Over noise seeds 0-9 (RETARGET_SEED) 14 of the 40 channel runs settle within 2 s, no run settles all four"]
 fn cylinder_0_45_m_closing_reference_motor_lead_law() {
     check_all(0.45, &motor_lead_law(), Reference::Closing);
 }
@@ -921,13 +947,13 @@ fn cylinder_0_35_m_closing_reference_motor_lead_law_safety_and_release() {
 }
 
 #[test]
-#[ignore = "measured (motor-lead law, noise seed 0): release 1.20 s (limit 1 s; the default controller: 1.10 s): the distal forearms stay wedged until the opening reference has left the cylinder; largest reading 133 raw"]
+#[ignore = "measured (motor-lead law, noise seed 0): release 1.20 s (limit 1 s; the default controller: 1.10 s): the distal forearms stay wedged until the opening reference has left the cylinder; largest reading 137 raw"]
 fn cylinder_0_45_m_closing_reference_motor_lead_law_safety_and_release() {
     check_safety(0.45, &motor_lead_law(), Reference::Closing);
 }
 
 #[test]
-#[ignore = "measured (motor-lead law, noise seed 0): release 1.23 s (limit 1 s); largest reading 103 raw; the measured hands come within 2 mm of each other (the commanded ones stay 2 cm apart)"]
+#[ignore = "measured (motor-lead law, noise seed 0): release 1.23 s (limit 1 s); largest reading 104 raw; the measured hands come within 2 mm of each other (the commanded ones stay 2 cm apart)"]
 fn cylinder_0_35_m_operator_blend_motor_lead_law_safety_and_release() {
     check_safety(0.35, &motor_lead_law(), Reference::OperatorBlend);
 }
