@@ -327,6 +327,12 @@ impl Retargeter {
         self.hand_hold
     }
 
+    /// Motor-lead law's integral of the force error per arm, joints 1–6 (N·m; zero
+    /// while the law is off or the arm not tracking).
+    pub fn lead_integral(&self) -> [[f64; 6]; 2] {
+        self.lead_integral.map(|v| std::array::from_fn(|j| v[j]))
+    }
+
     /// Forgets the force offsets and the previous targets (next tick starts from the
     /// measured joint state).
     pub fn reset(&mut self) {

@@ -106,7 +106,7 @@
 //! (TOML) overrides fields of each test's controller config; `RETARGET_TRACE=N`
 //! prints every N-th tick of a trace (channels, modes, the left arm's reference / target / joints /
 //! offsets and pad gaps to the cylinder, the hands' clearance measured and commanded,
-//! the right arm's force offset and hand-hold component); `RETARGET_SEED=N` draws another sensor noise;
+//! the right arm's target, joints, force offset, hand-hold component and motor-lead integral); `RETARGET_SEED=N` draws another sensor noise;
 //! `RETARGET_CLOSING=j1,…,j6` ends the closing reference at that left-arm posture
 //! (rad) instead of `CLOSING_LEFT`.
 //!
@@ -429,7 +429,12 @@ fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> V
             // Right arm: force offset and hand-hold component.
             let fo: Vec<f64> = ctl.force_offsets()[6..].iter().map(|&v| round(v)).collect();
             let hh: Vec<f64> = ctl.hand_hold()[6..].iter().map(|&v| round(v)).collect();
-            println!("     right force offset {fo:?} hand hold {hh:?}");
+            let li: Vec<f64> = ctl.lead_integral()[1].iter().map(|&v| round(v)).collect();
+            let rt: Vec<f64> = o.targets[6..].iter().map(|&v| round(v)).collect();
+            let rq: Vec<f64> = (6..12).map(|k| round(q[commanded[k]])).collect();
+            println!(
+                "     right force offset {fo:?} hand hold {hh:?} motor-lead integral {li:?} (N·m)\n     right target {rt:?} q {rq:?}"
+            );
             let poses = model.link_poses(&q).expect("poses");
             let gaps: Vec<f64> = (0..4)
                 .map(|c| round(pad_gap(&model, &poses, Channel::ALL[c], diameter)))
