@@ -1023,6 +1023,36 @@ fn the_motor_lead_law_integrates_the_force_error() {
     assert!((at - ff).abs() < 1e-9, "{at} vs {ff}");
 }
 
+/// `lead_integral` reports the law's integral: it grows on an arm pressed short of
+/// its reference, stays zero on the other arm and without the law, and `reset`
+/// clears it.
+#[test]
+fn the_motor_lead_law_reports_its_integral() {
+    let model = model();
+    let q0 = model.rest_q();
+    let s = model.channel_sensors(robots::Channel::ALL[0])[0];
+    let run = |law: Option<retarget::MotorLeadLaw>| {
+        let cfg = RetargetConfig {
+            motor_lead_law: law,
+            ..RetargetConfig::default()
+        };
+        let mut ctl = Retargeter::new(&model, cfg).expect("ctl");
+        let mut inp = input(&model, &q0);
+        inp.reference_force[0] = 50.0;
+        inp.measured[s] = 20.0;
+        run_held(&mut ctl, &inp, 10);
+        ctl
+    };
+    let norm = |v: [f64; 6]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let mut with_law = run(Some(retarget::MotorLeadLaw::default()));
+    let [left, right] = with_law.lead_integral();
+    assert!(norm(left) > 1e-3, "{left:?}");
+    assert_eq!(norm(right), 0.0);
+    with_law.reset();
+    assert_eq!(with_law.lead_integral(), [[0.0; 6]; 2]);
+    assert_eq!(run(None).lead_integral(), [[0.0; 6]; 2]);
+}
+
 /// The law tracks the channel's reading, as the admittance law does: with
 /// `contact_above_common_mode` the pads' common floor decides contact only, so a
 /// channel reading its reference (one pad at 50 raw, the others at 8) gets no more
