@@ -543,19 +543,13 @@ impl Retargeter {
             let wanted = (tau[j] + integral[j]) / law.stiffness_nm_per_rad[j];
             wanted - (prev[k] - input.q[self.commanded[k]])
         });
-        // Projector onto the contact rows' span (damped, as the solver's rows).
+        // Projected onto the contact rows' span (damped, as the solver's rows).
         let mut jc = TaskMatrix::zeros();
         for &(i, _, _) in contact {
             jc.set_row(i, &rows.row(i));
         }
-        let lambda = cfg.dls_damping_m;
-        let gram = jc * jc.transpose()
-            + nalgebra::SMatrix::<f64, { dls::ROWS }, { dls::ROWS }>::identity()
-                * (lambda * lambda);
-        let step = match gram.cholesky() {
-            Some(chol) => jc.transpose() * chol.solve(&(jc * lead_error)),
-            None => Vector6::zeros(),
-        } * (1.0 - (-dt / law.lead_time_constant_s).exp());
+        let step = dls::solve(&jc, &(jc * lead_error), cfg.dls_damping_m)
+            * (1.0 - (-dt / law.lead_time_constant_s).exp());
         let want = contact
             .iter()
             .map(|&(i, _, _)| (i, (rows.row(i) * step)[0] / dt))
