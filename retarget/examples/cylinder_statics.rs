@@ -54,6 +54,8 @@ struct Rig {
 struct Eval {
     cost: f64,
     share: f64,
+    /// |τ_j| / torque limit per joint (1–7).
+    shares: [f64; 7],
     feasible: bool,
     /// Hands' clearance held and commanded (m).
     clearance: [f64; 2],
@@ -194,9 +196,11 @@ impl Rig {
             .map(|(t, m)| t.abs() / m)
             .fold(0.0, f64::max);
         let feasible = pen == 0.0;
+        let shares = std::array::from_fn(|k| tau[k].abs() / self.torque[k]);
         Eval {
             cost: share + 1000.0 * pen,
             share,
+            shares,
             feasible,
             clearance: [clearance, commanded_clearance],
         }
@@ -231,7 +235,7 @@ fn main() {
     println!("force {force} N on hand and distal forearm; torque scale {scale}");
     for d in DIAMETERS {
         let mut rng = ChaCha8Rng::seed_from_u64(0x0574_71c5);
-        let mut best: Option<([f64; 6], f64, [f64; 2])> = None;
+        let mut best: Option<([f64; 6], Eval)> = None;
         for _ in 0..STARTS {
             let mut q: [f64; 6] =
                 std::array::from_fn(|k| rng.random_range(rig.lower[k]..=rig.upper[k]));
@@ -251,16 +255,19 @@ fn main() {
                     step *= 0.6;
                 }
             }
-            if e.feasible && best.is_none_or(|(_, s, _)| e.share < s) {
-                best = Some((q, e.share, e.clearance));
+            if e.feasible && best.as_ref().is_none_or(|(_, b)| e.share < b.share) {
+                best = Some((q, e));
             }
         }
         match best {
-            Some((q, s, [held, commanded])) => {
+            Some((q, e)) => {
+                let (s, [held, commanded]) = (e.share, e.clearance);
                 let r: Vec<String> = q.iter().map(|v| format!("{v:.2}")).collect();
+                let j: Vec<String> = e.shares.iter().map(|v| format!("{v:.2}")).collect();
                 println!(
-                    "{d} m: least torque share {s:.2} at left q [{}]; hands {held:.3} m apart, commanded {commanded:.3} m",
-                    r.join(", ")
+                    "{d} m: least torque share {s:.2} at left q [{}] (joints 1–7: {}); hands {held:.3} m apart, commanded {commanded:.3} m",
+                    r.join(", "),
+                    j.join(", ")
                 );
             }
             None => println!("{d} m: no posture found touching with both parts"),

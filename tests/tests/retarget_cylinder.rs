@@ -335,7 +335,8 @@ fn add_cylinder(world: &mut RobotWorld, model: &RobotModel, diameter: f64) {
     );
     let collider = ColliderBuilder::capsule_z(0.6, radius as f32)
         .mass(200.0)
-        .friction(0.8)
+        .friction(knobs().friction)
+        .friction_combine_rule(CoefficientCombineRule::Min)
         .collision_groups(prop_groups())
         .build();
     physics
@@ -366,6 +367,69 @@ fn noise_seed() -> u64 {
         .unwrap_or(0)
 }
 
+/// Rig variations for diagnosis, from the environment (each unset: the protocol as
+/// documented above). A malformed value panics naming its variable.
+struct Knobs {
+    /// `RETARGET_REF`: reference force of the step (raw; default `REFERENCE_RAW`).
+    reference_raw: f64,
+    /// `RETARGET_MASK`: eight 0/1 digits in channel order; a 0 keeps that channel's
+    /// reference at 0 throughout (default all 1).
+    mask: [bool; 8],
+    /// `RETARGET_FRICTION`: the cylinder's friction coefficient (default 0.8, the
+    /// foam's). Contacts take the smaller of the two, so 0 makes them frictionless.
+    friction: f32,
+    /// `RETARGET_TORQUE_SCALE`: `SimConfig::torque_scale` of the robot's motors
+    /// (default the sim's 0.25). The motor-lead law's stiffness does not follow: set
+    /// `motor_lead_law.stiffness_nm_per_rad` through `RETARGET_CONFIG` to match.
+    torque_scale: Option<f64>,
+    /// `RETARGET_SUBSTEPS`: physics steps per control tick (default `SUBSTEPS`, i.e.
+    /// 30 Hz; 1 runs the controller and the sensor model at the physics rate).
+    substeps: usize,
+}
+
+fn env_value<T: std::str::FromStr>(name: &str) -> Option<T> {
+    let v = std::env::var(name).ok()?;
+    Some(
+        v.trim()
+            .parse()
+            .unwrap_or_else(|_| panic!("{name}: cannot parse {v:?}")),
+    )
+}
+
+fn knobs() -> &'static Knobs {
+    static KNOBS: std::sync::OnceLock<Knobs> = std::sync::OnceLock::new();
+    KNOBS.get_or_init(|| {
+        let mask = match std::env::var("RETARGET_MASK") {
+            Ok(m) => {
+                let bits: Vec<bool> = m.trim().chars().map(|c| c == '1').collect();
+                assert!(
+                    bits.len() == 8 && m.trim().chars().all(|c| c == '0' || c == '1'),
+                    "RETARGET_MASK: eight 0/1 digits needed, got {m:?}"
+                );
+                std::array::from_fn(|c| bits[c])
+            }
+            Err(_) => [true; 8],
+        };
+        let k = Knobs {
+            reference_raw: env_value("RETARGET_REF").unwrap_or(REFERENCE_RAW),
+            mask,
+            friction: env_value("RETARGET_FRICTION").unwrap_or(0.8),
+            torque_scale: env_value("RETARGET_TORQUE_SCALE"),
+            substeps: env_value("RETARGET_SUBSTEPS").unwrap_or(SUBSTEPS as usize),
+        };
+        assert!(
+            k.reference_raw.is_finite() && k.reference_raw > 0.0,
+            "RETARGET_REF: must be > 0"
+        );
+        assert!(
+            k.friction.is_finite() && k.friction >= 0.0,
+            "RETARGET_FRICTION: must be ≥ 0"
+        );
+        assert!(k.substeps >= 1, "RETARGET_SUBSTEPS: must be ≥ 1");
+        k
+    })
+}
+
 /// Runs the protocol; with `RETARGET_TRACE` set, prints a trace.
 fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> Vec<Sample> {
     // `RETARGET_TRACE=N` traces every N-th tick (any other value: every 6th).
@@ -375,22 +439,33 @@ fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> V
     let model = RobotModel::builtin().expect("model");
     let hands = hand_shapes(&model);
     let q0 = reference_posture(&model, reference_motion, 0.0);
-    let mut world = RobotWorld::with_q(&model, &SimConfig::default(), &q0).expect("world");
+    let knobs = knobs();
+    let mut sim_config = SimConfig::default();
+    if let Some(scale) = knobs.torque_scale {
+        sim_config.torque_scale = scale;
+    }
+    let mut world = RobotWorld::with_q(&model, &sim_config, &q0).expect("world");
     add_cylinder(&mut world, &model, diameter);
-    let mut sensors = SensorModel::new(&model, &SensorConfig::default()).expect("sensors");
+    // One tick: `substeps` physics steps; the sensor model samples once per tick.
+    let tick_dt = SAMPLE_DT * knobs.substeps as f64 / SUBSTEPS as f64;
+    let sensor_config = SensorConfig {
+        sample_dt_s: tick_dt,
+        ..SensorConfig::default()
+    };
+    let mut sensors = SensorModel::new(&model, &sensor_config).expect("sensors");
     let mut rng =
         ChaCha8Rng::seed_from_u64(0x5e7a_0000 + (diameter * 1000.0) as u64 + noise_seed());
     let config = with_env_overrides(config);
     let mut ctl = Retargeter::new(&model, config).expect("controller");
     let commanded = model.commanded_dofs();
-    let ticks = (END_S / SAMPLE_DT).round() as usize;
+    let ticks = (END_S / tick_dt).round() as usize;
     let mut out = Vec::with_capacity(ticks);
     for tick in 0..ticks {
         let trace = trace_every.is_some_and(|n| tick % n == 0);
-        for _ in 0..SUBSTEPS {
+        for _ in 0..knobs.substeps {
             world.step();
         }
-        let t = (tick + 1) as f64 * SAMPLE_DT;
+        let t = (tick + 1) as f64 * tick_dt;
         let q = world.q();
         let forces = world.take_mean_pad_forces();
         let raw = sensors.read(&forces, &q, &mut rng).expect("read");
@@ -399,7 +474,7 @@ fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> V
             *m = r as f64;
         }
         let reference = if (QUIET_S..RELEASE_AT_S).contains(&t) {
-            REFERENCE_RAW
+            knobs.reference_raw
         } else {
             0.0
         };
@@ -407,9 +482,9 @@ fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> V
         let qr = reference_posture(&model, reference_motion, close);
         let reference_q: [f64; 12] = std::array::from_fn(|k| qr[commanded[k]]);
         let input = TickInput {
-            dt: SAMPLE_DT,
+            dt: tick_dt,
             reference_q,
-            reference_force: [reference; 8],
+            reference_force: std::array::from_fn(|c| if knobs.mask[c] { reference } else { 0.0 }),
             measured,
             q: q.clone(),
         };
@@ -454,6 +529,25 @@ fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> V
             println!(
                 "     left pad gaps to the cylinder (m): {gaps:?}; hands' clearance {clearance:.3} m (commanded {commanded_clearance:.3} m); left hand pads {left_hand:?}"
             );
+            // Solver force summed over each channel's pads: a channel reads its most
+            // loaded pad, so a contact spread over several pads pushes more than that.
+            let totals: Vec<f64> = Channel::ALL
+                .iter()
+                .map(|&ch| {
+                    let sum: f64 = model.channel_sensors(ch).iter().map(|&s| forces[s]).sum();
+                    round(sum)
+                })
+                .collect();
+            println!("     channels' total pad force (N): {totals:?}");
+            // Contacts the pads do not sense (on the links' own foam capsules).
+            let unsensed: Vec<String> = world
+                .foam_force_by_link_n()
+                .iter()
+                .enumerate()
+                .filter(|(_, f)| **f > 0.5)
+                .map(|(l, f)| format!("{} {f:.1}", model.links()[l].name))
+                .collect();
+            println!("     unsensed foam forces (N): {unsensed:?}");
         }
         world.set_targets(&o.targets).expect("targets");
         let poses = model.link_poses(&q).expect("poses");
@@ -503,7 +597,8 @@ struct ChannelResult {
 }
 
 fn analyse(trace: &[Sample], c: usize) -> ChannelResult {
-    let band = (0.1 * REFERENCE_RAW).max(3.0);
+    let reference = knobs().reference_raw;
+    let band = (0.1 * reference).max(3.0);
     let hold: Vec<&Sample> = trace
         .iter()
         .filter(|s| s.t >= QUIET_S && s.t < RELEASE_AT_S)
@@ -513,7 +608,7 @@ fn analyse(trace: &[Sample], c: usize) -> ChannelResult {
     for (i, s) in hold.iter().enumerate() {
         if hold[i..]
             .iter()
-            .all(|x| (x.channel[c] - REFERENCE_RAW).abs() <= band)
+            .all(|x| (x.channel[c] - reference).abs() <= band)
         {
             settle_s = Some(s.t - QUIET_S);
             break;
@@ -523,14 +618,10 @@ fn analyse(trace: &[Sample], c: usize) -> ChannelResult {
     let n = last.len() as f64;
     let mean = last.iter().map(|s| s.channel[c]).sum::<f64>() / n;
     let infeasible_share = last.iter().filter(|s| s.infeasible[c] > 0.0).count() as f64 / n;
-    let mean_shortfall = last
-        .iter()
-        .map(|s| REFERENCE_RAW - s.channel[c])
-        .sum::<f64>()
-        / n;
+    let mean_shortfall = last.iter().map(|s| reference - s.channel[c]).sum::<f64>() / n;
     ChannelResult {
         settle_s,
-        steady_error: (mean - REFERENCE_RAW).abs(),
+        steady_error: (mean - reference).abs(),
         infeasible_share,
         mean_shortfall,
     }
@@ -545,8 +636,9 @@ struct Failures {
 
 fn check(diameter: f64, config: &RetargetConfig, reference: Reference) -> Failures {
     let trace = run(diameter, config, reference);
-    let band = (0.1 * REFERENCE_RAW).max(3.0);
-    println!("cylinder {diameter} m: reference {REFERENCE_RAW} raw, band ±{band}");
+    let reference_raw = knobs().reference_raw;
+    let band = (0.1 * reference_raw).max(3.0);
+    println!("cylinder {diameter} m: reference {reference_raw} raw, band ±{band}");
     let mut failures = Vec::new();
     let mut tracking = Vec::new();
     // Precondition: following the embrace without reference force reads (almost)
