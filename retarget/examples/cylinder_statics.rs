@@ -13,8 +13,12 @@
 //! ± that much of the rig's closing reference embrace). Measured (session 22): the
 //! whole range gives 0.25 / 0.26 / 0.21 on 0.25 / 0.35 / 0.45 m, ±0.3 rad of the
 //! closing reference 0.45 / 0.52 / 0.58 (held hands 0.14 / 0.28 / 0.40 m apart,
-//! commanded 0.07 / 0.19 / 0.29 m): holding 50 raw on both parts is within the
-//! motors and the hand check on every size.
+//! commanded 0.07 / 0.19 / 0.29 m): holding 15 N on both parts is within the
+//! motors and the hand check on every size. It prints each joint's share too. A rig
+//! channel reading 50 raw carries more than 15 N, though: its most loaded pad reads
+//! 15 N, and its pads together carry 22–31 N (session 23). At 25 N the least shares
+//! within ±0.3 rad are 0.75 / 0.87 / 0.96, on joints 2 and 3 (whole range 0.38 /
+//! 0.43 / 0.36).
 
 use nalgebra::{Point3, Vector3};
 use rand::{RngExt, SeedableRng};

@@ -106,10 +106,25 @@
 //! (TOML) overrides fields of each test's controller config; `RETARGET_TRACE=N`
 //! prints every N-th tick of a trace (channels, modes, the left arm's reference / target / joints /
 //! offsets and pad gaps to the cylinder, the hands' clearance measured and commanded,
-//! the right arm's target, joints, force offset, hand-hold component and motor-lead integral); `RETARGET_SEED=N` draws another sensor noise;
+//! the right arm's target, joints, force offset, hand-hold component and motor-lead
+//! integral; each channel's total pad force, contacts on bare foam, and the cylinder's
+//! contacts' normal and friction force); `RETARGET_SEED=N` draws another sensor noise;
 //! `RETARGET_CLOSING=j1,…,j6` ends the closing reference at that left-arm posture
-//! (rad) instead of `CLOSING_LEFT`.
+//! (rad) instead of `CLOSING_LEFT`. `RETARGET_REF`, `RETARGET_MASK`,
+//! `RETARGET_FRICTION`, `RETARGET_TORQUE_SCALE` and `RETARGET_SUBSTEPS` vary the step's
+//! force, the channels that get it, the cylinder's friction, the motors' torque and the
+//! control rate ([`Knobs`]). `tests/rig_sweep.sh CASE SEED…` counts the settled hand
+//! and forearm runs over seeds and sizes.
 //!
+//! Where the rig's force goes (retarget/NOTES.md, session 23): while a hand or distal
+//! forearm reads 45–55 raw (15 N on its most loaded pad), its pads together carry
+//! 22–31 N, the contact spanning 1.5–2 pads; and the cylinder's contacts carry
+//! friction at ≈ 0.8 × their normal force (the Coulomb limit, mostly vertical) with
+//! either controller, so the arms push along the surface as hard as friction allows.
+//! Holding 25 N on both parts takes 75 / 87 / 96 % of joint 2–3 torque at the best
+//! postures within ±0.3 rad of the closing reference (0.25 / 0.35 / 0.45 m). Neither
+//! friction 0–0.4, torque scale 0.5 or 1, control at 60–240 Hz nor a 20 or 30 raw step
+//! makes the tracking oracle pass.
 //! The motor-lead law (`*_motor_lead_law*`, opt-in `RetargetConfig::motor_lead_law`
 //! with the settings of [`motor_lead_law`]; retarget/NOTES.md, sessions 21–22) sets
 //! the force through the motors' lead instead of integrating a pad speed. Over ten
@@ -318,7 +333,7 @@ fn pad_gap(model: &RobotModel, poses: &[Isometry3<f64>], channel: Channel, diame
 /// A heavy dynamic cylinder (capsule with its straight part spanning 0.3–1.5 m height)
 /// welded to a fixed anchor, axis vertical, its front face `CHEST_GAP_M` in front of
 /// the chest pads. Dynamic, so pads on the fixed torso would also get impulses.
-fn add_cylinder(world: &mut RobotWorld, model: &RobotModel, diameter: f64) {
+fn add_cylinder(world: &mut RobotWorld, model: &RobotModel, diameter: f64) -> ColliderHandle {
     let radius = diameter / 2.0;
     let centre = Isometry3::translation(cylinder_axis_x(model, diameter), 0.0, 0.9);
     let physics = &mut world.physics;
@@ -339,12 +354,13 @@ fn add_cylinder(world: &mut RobotWorld, model: &RobotModel, diameter: f64) {
         .friction_combine_rule(CoefficientCombineRule::Min)
         .collision_groups(prop_groups())
         .build();
-    physics
+    let handle = physics
         .colliders
         .insert_with_parent(collider, body, &mut physics.bodies);
     physics
         .impulse_joints
         .insert(anchor, body, FixedJointBuilder::new(), true);
+    handle
 }
 
 /// One control tick's record.
@@ -445,7 +461,7 @@ fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> V
         sim_config.torque_scale = scale;
     }
     let mut world = RobotWorld::with_q(&model, &sim_config, &q0).expect("world");
-    add_cylinder(&mut world, &model, diameter);
+    let cylinder = add_cylinder(&mut world, &model, diameter);
     // One tick: `substeps` physics steps; the sensor model samples once per tick.
     let tick_dt = SAMPLE_DT * knobs.substeps as f64 / SUBSTEPS as f64;
     let sensor_config = SensorConfig {
@@ -548,6 +564,34 @@ fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> V
                 .map(|(l, f)| format!("{} {f:.1}", model.links()[l].name))
                 .collect();
             println!("     unsensed foam forces (N): {unsensed:?}");
+            // The cylinder's contacts after the last step, over both arms: the sums of
+            // the contact points' normal and friction force magnitudes, and the
+            // vertical share of the friction (from rapier's world-space friction
+            // impulse, whose scale differs from the solver's but not its direction).
+            let (mut normal, mut friction, mut vertical, mut world_sum) = (0.0, 0.0, 0.0, 0.0);
+            for pair in world.physics.narrow_phase.contact_pairs_with(cylinder) {
+                for m in pair.manifolds() {
+                    for p in &m.points {
+                        normal += p.data.impulse as f64;
+                        friction += p.data.tangent_impulse.norm() as f64;
+                        let w = p.data.warmstart_tangent_world;
+                        vertical += (w.z as f64).abs();
+                        world_sum += w.length() as f64;
+                    }
+                }
+            }
+            let dt = SimConfig::default().dt_s;
+            let vertical_share = if world_sum > 0.0 {
+                vertical / world_sum
+            } else {
+                0.0
+            };
+            println!(
+                "     cylinder contacts: normal {:.1} N, friction {:.1} N ({:.0} % of it vertical)",
+                normal / dt,
+                friction / dt,
+                100.0 * vertical_share
+            );
         }
         world.set_targets(&o.targets).expect("targets");
         let poses = model.link_poses(&q).expect("poses");
