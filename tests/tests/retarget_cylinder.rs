@@ -389,7 +389,8 @@ struct Knobs {
     /// `RETARGET_REF`: reference force of the step (raw; default `REFERENCE_RAW`).
     reference_raw: f64,
     /// `RETARGET_MASK`: eight 0/1 digits in channel order; a 0 keeps that channel's
-    /// reference at 0 throughout (default all 1).
+    /// reference at 0 throughout (default all 1). The figures still judge every
+    /// channel against the step, so a masked one shows as short of it.
     mask: [bool; 8],
     /// `RETARGET_FRICTION`: the cylinder's friction coefficient (default 0.8, the
     /// foam's). Contacts take the smaller of the two, so 0 makes them frictionless.
@@ -399,7 +400,8 @@ struct Knobs {
     /// `motor_lead_law.stiffness_nm_per_rad` through `RETARGET_CONFIG` to match.
     torque_scale: Option<f64>,
     /// `RETARGET_SUBSTEPS`: physics steps per control tick (default `SUBSTEPS`, i.e.
-    /// 30 Hz; 1 runs the controller and the sensor model at the physics rate).
+    /// 30 Hz; 1 runs the controller and the sensor model at the physics rate). The
+    /// release's 3-tick running median then spans less time.
     substeps: usize,
 }
 
@@ -580,7 +582,7 @@ fn run(diameter: f64, config: &RetargetConfig, reference_motion: Reference) -> V
                     }
                 }
             }
-            let dt = SimConfig::default().dt_s;
+            let dt = sim_config.dt_s;
             let vertical_share = if world_sum > 0.0 {
                 vertical / world_sum
             } else {
