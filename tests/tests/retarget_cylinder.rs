@@ -377,10 +377,7 @@ struct Sample {
 /// figures of one seed are a single draw of a contact that noise can tip, so
 /// settings are compared over several.
 fn noise_seed() -> u64 {
-    std::env::var("RETARGET_SEED")
-        .ok()
-        .map(|v| v.parse::<u64>().expect("RETARGET_SEED: not a number") * 7919)
-        .unwrap_or(0)
+    env_value::<u64>("RETARGET_SEED").unwrap_or(0) * 7919
 }
 
 /// Rig variations for diagnosis, from the environment (each unset: the protocol as
@@ -419,12 +416,12 @@ fn knobs() -> &'static Knobs {
     KNOBS.get_or_init(|| {
         let mask = match std::env::var("RETARGET_MASK") {
             Ok(m) => {
-                let bits: Vec<bool> = m.trim().chars().map(|c| c == '1').collect();
+                let bits = m.trim().as_bytes();
                 assert!(
-                    bits.len() == 8 && m.trim().chars().all(|c| c == '0' || c == '1'),
+                    bits.len() == 8 && bits.iter().all(|&b| b == b'0' || b == b'1'),
                     "RETARGET_MASK: eight 0/1 digits needed, got {m:?}"
                 );
-                std::array::from_fn(|c| bits[c])
+                std::array::from_fn(|c| bits[c] == b'1')
             }
             Err(_) => [true; 8],
         };
